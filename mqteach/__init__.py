@@ -1,0 +1,55 @@
+"""mqteach: multi-objective Q-learning for robot pathfinding under disturbance.
+
+A teaching library for Wei and Ni (2019), "Multiobjective model-free learning for
+robot pathfinding with environmental disturbances". ``import mqteach`` stays light:
+the Gymnasium environment and the toy-text bridge load on first use.
+"""
+
+from __future__ import annotations
+
+from importlib import import_module
+
+from . import maps
+from .actions import ARROWS_8, MOVES_8, NAMES_8
+from .dp import DEFAULT_GAMMA, Solution, improper_states, policy_evaluation, value_iteration
+from .gridworld import GridWorld
+from .momdp import MOMDP, Outcomes
+from .pareto import ParetoFront, pareto_front
+from .paths import most_likely_path
+from .rewards import OBJECTIVES, safety_penalty
+
+__version__ = "0.1.0"
+
+_LAZY = {
+    "DriftGridEnv": "mqteach.env",
+    "from_toy_text": "mqteach.toy_text",
+}
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        return getattr(import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'mqteach' has no attribute {name!r}")
+
+
+__all__ = [
+    "ARROWS_8",
+    "DEFAULT_GAMMA",
+    "MOMDP",
+    "MOVES_8",
+    "NAMES_8",
+    "OBJECTIVES",
+    "GridWorld",
+    "Outcomes",
+    "ParetoFront",
+    "Solution",
+    "DriftGridEnv",
+    "from_toy_text",
+    "improper_states",
+    "maps",
+    "most_likely_path",
+    "pareto_front",
+    "policy_evaluation",
+    "safety_penalty",
+    "value_iteration",
+]

@@ -1,0 +1,150 @@
+"""A Gymnasium environment that samples from the very model dynamic programming reads.
+
+Follows MO-Gymnasium's conventions for multi-objective environments: the reward is a
+float vector of shape (m,), declared by ``reward_space`` and ``reward_dim``.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from ._checks import check_positive_int
+from .gridworld import GridWorld
+from .momdp import MOMDP
+
+DEFAULT_MAX_STEPS = 1000
+
+# Colours of the rgb_array rendering (RGB 0-255).
+_FREE, _OBSTACLE, _START, _GOAL, _ROBOT = (
+    (235, 245, 255),
+    (40, 40, 40),
+    (60, 160, 60),
+    (220, 170, 0),
+    (220, 40, 40),
+)
+
+
+class DriftGridEnv(gym.Env):
+    """The drifting robot as a Gymnasium environment.
+
+    ## Description
+    A robot crosses a grid from a start to a goal through a current that displaces
+    it stochastically (see :mod:`mqteach.drift`), trading path length against
+    safety (see :mod:`mqteach.rewards`). Any :class:`~mqteach.momdp.MOMDP` can be
+    wrapped too; it is then sampled from its ``outcomes``.
+
+    ## Action Space
+    ``Discrete(A)``: for grids, the moves of :mod:`mqteach.actions` (0 up, 1 right,
+    2 down, 3 left, then the diagonals 4 up-right, 5 down-right, 6 down-left, 7 up-left).
+
+    ## Observation Space
+    ``Discrete(S)``: the state index; for grids ``grid.cells[s]`` is its (row, col).
+
+    ## Starting State
+    The model's start state (or a draw from its start distribution).
+
+    ## Rewards
+    A float vector of shape ``(reward_dim,)``, objectives in ``objectives`` order:
+    for grids ``("path", "safety")``, minus the commanded move's length and minus
+    the safety penalty (collisions included).
+
+    ## Episode End
+    Terminated on entering a terminal state (the goal); truncated after
+    ``max_episode_steps`` steps.
+
+    ## Arguments
+    ``model``: a GridWorld or MOMDP. ``max_episode_steps``: the step limit.
+    ``render_mode``: None, ``"ansi"`` (text) or ``"rgb_array"``.
+
+    ``info`` of ``step`` holds ``"collision"`` (bool) and ``"prob"`` (the
+    probability of the outcome that happened).
+    """
+
+    metadata = {"render_modes": ["ansi", "rgb_array"], "render_fps": 4}
+
+    def __init__(self, model, max_episode_steps: int = DEFAULT_MAX_STEPS, render_mode=None):
+        if isinstance(model, GridWorld):
+            self.grid, self.mdp = model, model.to_mdp()
+        elif isinstance(model, MOMDP):
+            self.grid, self.mdp = None, model
+        else:
+            raise TypeError(f"model must be a GridWorld or an MOMDP, got {type(model).__name__}")
+        self.max_episode_steps = check_positive_int("max_episode_steps", max_episode_steps)
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(
+                f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}"
+            )
+        self.render_mode = render_mode
+        out = self.mdp.outcomes
+        self.observation_space = spaces.Discrete(self.mdp.n_states)
+        self.action_space = spaces.Discrete(self.mdp.n_actions)
+        low = out.reward.min(axis=(0, 1, 2)).astype(np.float32)
+        high = out.reward.max(axis=(0, 1, 2)).astype(np.float32)
+        self.reward_space = spaces.Box(low=low, high=high, dtype=np.float32)
+        self.reward_dim = self.mdp.n_objectives
+        self.objectives = self.mdp.objectives
+        self.state = None
+        self.steps = 0
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        start = self.mdp.start
+        if isinstance(start, int):
+            self.state = start
+        else:
+            self.state = int(self.np_random.choice(self.mdp.n_states, p=start))
+        self.steps = 0
+        return self.state, {"prob": 1.0}
+
+    def step(self, action):
+        if self.state is None:
+            raise RuntimeError("call reset() before step()")
+        if not self.action_space.contains(action):
+            raise ValueError(
+                f"action must be an integer in [0, {self.mdp.n_actions}), got {action!r}"
+            )
+        out = self.mdp.outcomes
+        s, a = self.state, int(action)
+        k = out.sample(s, a, self.np_random)
+        self.state = int(out.next_state[s, a, k])
+        self.steps += 1
+        reward = out.reward[s, a, k].astype(np.float32)
+        terminated = bool(self.mdp.terminal[self.state])
+        truncated = self.steps >= self.max_episode_steps and not terminated
+        info = {"collision": bool(out.collision[s, a, k]), "prob": float(out.prob[s, a, k])}
+        return self.state, reward, terminated, truncated, info
+
+    def render(self):
+        if self.render_mode == "ansi":
+            if self.grid is not None:
+                return self.grid.render_text(self.state) + "\n"
+            return f"state {self.state} of {self.mdp.n_states}\n"
+        if self.render_mode == "rgb_array":
+            return self._rgb()
+        return None
+
+    def _rgb(self, cell_px: int = 16) -> np.ndarray:
+        if self.grid is None:
+            img = np.full((1, self.mdp.n_states, 3), _FREE, dtype=np.uint8)
+            img[0, self.mdp.terminal] = _GOAL
+            if self.state is not None:
+                img[0, self.state] = _ROBOT
+        else:
+            g = self.grid
+            img = np.empty(g.shape + (3,), dtype=np.uint8)
+            img[:] = _FREE
+            # Unsafe cells darken towards blue with their danger level (the paper's shades).
+            shade = g.danger / 9.0
+            blue = np.array([30, 90, 200])
+            img[g.danger > 0] = (
+                (1 - shade[g.danger > 0, None] * 0.9) * np.array(_FREE)
+                + shade[g.danger > 0, None] * 0.9 * blue
+            ).astype(np.uint8)
+            img[g.obstacles] = _OBSTACLE
+            img[g.start] = _START
+            img[g.goal] = _GOAL
+            if self.state is not None:
+                img[tuple(g.cells[self.state])] = _ROBOT
+        return np.kron(img, np.ones((cell_px, cell_px, 1), dtype=np.uint8))
