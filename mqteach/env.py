@@ -15,6 +15,7 @@ from .gridworld import GridWorld
 from .momdp import MOMDP
 
 DEFAULT_MAX_STEPS = 1000
+ENV_ID = "mqteach/DriftGrid-v0"
 
 # Colours of the rgb_array rendering (RGB 0-255).
 _FREE, _OBSTACLE, _START, _GOAL, _ROBOT = (
@@ -148,3 +149,8 @@ class DriftGridEnv(gym.Env):
             if self.state is not None:
                 img[tuple(g.cells[self.state])] = _ROBOT
         return np.kron(img, np.ones((cell_px, cell_px, 1), dtype=np.uint8))
+
+
+if ENV_ID not in gym.registry:
+    # gym.make(ENV_ID, model=maps.wei_ni_2019()) works once mqteach.env is imported.
+    gym.register(ENV_ID, entry_point="mqteach.env:DriftGridEnv", disable_env_checker=True)

@@ -352,5 +352,5 @@ def _check_drift_prob(drift_prob, shape) -> np.ndarray:
         raise ValueError(f"drift_prob must be a scalar or have shape {shape}, got {arr.shape}")
     if not np.all((arr >= 0) & (arr <= 1)):
         bad = arr[~((arr >= 0) & (arr <= 1))][0]
-        raise ValueError(f"drift_prob must be in [0, 1], got {bad!r}")
+        raise ValueError(f"drift_prob must be in [0, 1], got {float(bad)!r}")
     return arr.copy()

@@ -1,0 +1,162 @@
+import numpy as np
+import pytest
+
+from mqteach import MOMDP, maps, most_likely_path, policy_evaluation, value_iteration
+from mqteach.dp import improper_states
+
+
+def hand_mdp() -> MOMDP:
+    """Three states, 2 is terminal. From 0: a0 -> 1 (reward (-1, 0)), a1 -> 2 (-3, 0).
+    From 1: a0 -> 2 (-1, -2); a1 -> 2 or stays in 1, each with 1/2, reward (-0.5, 0)."""
+    P = np.zeros((3, 2, 3))
+    R = np.zeros((3, 2, 2))
+    P[0, 0, 1] = 1
+    R[0, 0] = (-1, 0)
+    P[0, 1, 2] = 1
+    R[0, 1] = (-3, 0)
+    P[1, 0, 2] = 1
+    R[1, 0] = (-1, -2)
+    P[1, 1, 2] = P[1, 1, 1] = 0.5
+    R[1, 1] = (-0.5, 0)
+    P[2, :, 2] = 1
+    return MOMDP(P, R, np.array([False, False, True]), 0, ("path", "safety"))
+
+
+def test_hand_mdp_exact_values():
+    # V1 = -0.5 + 0.9 * 0.5 * V1  =>  V1 = -10/11 (better than a0's -1); V0 = -1 + 0.9 V1 = -20/11
+    sol = value_iteration(hand_mdp(), [1, 0], gamma=0.9)
+    np.testing.assert_allclose(sol.V, [-20 / 11, -10 / 11, 0.0], atol=1e-12)
+    np.testing.assert_allclose(sol.V_vector, [[-20 / 11, 0], [-10 / 11, 0], [0, 0]], atol=1e-12)
+    assert list(sol.policy[:2]) == [0, 1]
+    np.testing.assert_allclose(sol.Q[0, 1], [-3, 0], atol=1e-12)
+    np.testing.assert_allclose(sol.Q[1, 0], [-1, -2], atol=1e-12)
+
+
+def test_ties_take_the_lowest_action_and_are_all_reported():
+    # With all weight on safety, both actions in state 0 are worth 0.
+    sol = value_iteration(hand_mdp(), [0, 1], gamma=0.9)
+    assert sol.optimal_actions[0].tolist() == [True, True]
+    assert sol.policy[0] == 0
+    assert sol.optimal_actions[1].tolist() == [False, True]
+
+
+def test_gamma_one_where_every_policy_ends():
+    mdp = hand_mdp()
+    assert not improper_states(mdp).any()
+    sol = value_iteration(mdp, [1, 0], gamma=1.0)
+    # V1 = -0.5 + 0.5 V1 = -1 ties with a0's -1; V0 = -2
+    np.testing.assert_allclose(sol.V[:2], [-2.0, -1.0], atol=1e-12)
+    assert sol.optimal_actions[1].tolist() == [True, True]
+
+
+def test_gamma_one_refused_where_a_policy_never_ends():
+    mdp = maps.wei_ni_2019().to_mdp()
+    assert improper_states(mdp).any()  # bumping into a wall forever
+    with pytest.raises(ValueError, match="gamma = 1 needs every policy to end"):
+        value_iteration(mdp, [0.5, 0.5], gamma=1.0)
+    policy = np.zeros(mdp.n_states, dtype=int)  # always "up": stuck at the top border
+    with pytest.raises(ValueError, match="gamma = 1 needs the policy to end"):
+        policy_evaluation(mdp, policy, gamma=1.0)
+
+
+def test_policy_evaluation_stochastic_policy_by_hand():
+    pi = np.array([[1.0, 0.0], [0.5, 0.5], [1.0, 0.0]])
+    V = policy_evaluation(hand_mdp(), pi, gamma=0.9)
+    # V1 = 0.5 (-1 + 0) + 0.5 (-0.5 + 0.45 V1)  =>  V1 = -0.75 / 0.775 (path)
+    # V1 = 0.5 (-2) + 0.5 (0.45 V1)            =>  V1 = -1 / 0.775   (safety)
+    np.testing.assert_allclose(V[1], [-0.75 / 0.775, -1 / 0.775], atol=1e-12)
+    np.testing.assert_allclose(V[0], [-1 + 0.9 * V[1, 0], 0.9 * V[1, 1]], atol=1e-12)
+    np.testing.assert_allclose(V[2], [0, 0])
+
+
+def test_policy_evaluation_matches_monte_carlo_on_the_drift_map():
+    mdp = maps.wei_ni_2019().to_mdp()
+    sol = value_iteration(mdp, [0.5, 0.5], gamma=0.95)
+    rng = np.random.default_rng(0)
+    out = mdp.outcomes
+    returns = []
+    for _ in range(3000):
+        s, g, total = mdp.start, 1.0, np.zeros(2)
+        while not mdp.terminal[s]:
+            a = sol.policy[s]
+            k = out.sample(s, a, rng)
+            total += g * out.reward[s, a, k]
+            g *= 0.95
+            s = out.next_state[s, a, k]
+        returns.append(total)
+    mc = np.mean(returns, axis=0)
+    se = np.std(returns, axis=0) / np.sqrt(len(returns))
+    exact = sol.start_value(mdp)
+    assert np.all(np.abs(mc - exact) < 4 * se + 1e-9), (mc, exact, se)
+
+
+def test_windy_gridworld_textbook_answers():
+    for actions, steps in ((4, maps.WINDY_OPTIMAL_STEPS), (8, maps.KING_OPTIMAL_STEPS)):
+        mdp = maps.windy_gridworld(actions).to_mdp()
+        # With -1 per move (4 actions), the optimal policy minimises the episode length.
+        sol = value_iteration(mdp, [1, 0], gamma=0.99)
+        path = most_likely_path(mdp, sol.policy)
+        assert mdp.terminal[path[-1]]
+        assert len(path) - 1 == steps
+    assert maps.WINDY_OPTIMAL_STEPS == 15 and maps.KING_OPTIMAL_STEPS == 7
+
+
+def test_value_is_bellman_fixed_point_and_no_action_improves():
+    mdp = maps.wei_ni_2019().to_mdp()
+    w = np.array([0.3, 0.7])
+    sol = value_iteration(mdp, w, gamma=0.95)
+    q = sol.Q @ w
+    np.testing.assert_allclose(q.max(axis=1), sol.V, atol=1e-9)
+    np.testing.assert_allclose(q[np.arange(mdp.n_states), sol.policy], sol.V, atol=1e-9)
+    np.testing.assert_allclose(policy_evaluation(mdp, sol.policy, 0.95), sol.V_vector, atol=1e-9)
+
+
+def test_more_safety_weight_never_increases_danger():
+    mdp = maps.wei_ni_2019().to_mdp()
+    safety = [value_iteration(mdp, [1 - t, t]).start_value(mdp)[1] for t in (0.0, 0.2, 0.5, 0.9)]
+    assert all(b >= a - 1e-9 for a, b in zip(safety, safety[1:]))
+    assert safety[-1] > safety[0]  # the trade-off is real on this map
+
+
+@pytest.mark.parametrize(
+    "weights, match",
+    [
+        ([-0.5, 1.5], ">= 0"),
+        ([np.nan, 1], "finite"),
+        ([1, 0, 0], "length 2"),
+        ([0, 0], "not all be zero"),
+        ("ab", "sequence of 2 numbers|length 2"),
+    ],
+)
+def test_bad_weights(weights, match):
+    with pytest.raises((ValueError, TypeError), match=match):
+        value_iteration(hand_mdp(), weights)
+
+
+@pytest.mark.parametrize("gamma", [-0.1, 1.5, float("nan")])
+def test_bad_gamma(gamma):
+    with pytest.raises(ValueError, match="gamma must be in"):
+        value_iteration(hand_mdp(), [1, 0], gamma=gamma)
+
+
+def test_bad_policy_and_mdp():
+    with pytest.raises(ValueError, match="policy must have shape"):
+        policy_evaluation(hand_mdp(), [0, 1])
+    with pytest.raises(ValueError, match="integers in"):
+        policy_evaluation(hand_mdp(), np.array([0, 5, 0]))
+    with pytest.raises(TypeError, match="mdp must be an MOMDP"):
+        value_iteration(maps.wei_ni_2019(), [1, 0])
+
+
+def test_weights_are_normalised():
+    a = value_iteration(hand_mdp(), [1, 1], gamma=0.9)
+    b = value_iteration(hand_mdp(), [0.5, 0.5], gamma=0.9)
+    np.testing.assert_allclose(a.V, b.V)
+    np.testing.assert_allclose(a.weights, [0.5, 0.5])
+
+
+def test_most_likely_path_stops_at_loops():
+    mdp = maps.wei_ni_2019().to_mdp()
+    up = np.zeros(mdp.n_states, dtype=int)
+    path = most_likely_path(mdp, up)
+    assert list(path) == [mdp.start, mdp.start]  # up at the top border: stays, loop detected

@@ -1,0 +1,94 @@
+"""Property-based tests: the map parser and the model's invariants on random maps."""
+
+import numpy as np
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from mqteach import GridWorld, policy_evaluation, value_iteration
+from mqteach.drift import swept_offsets
+
+CELL = st.sampled_from(list("....#123"))
+
+
+@st.composite
+def maps_text(draw):
+    h = draw(st.integers(1, 6))
+    w = draw(st.integers(2 if h == 1 else 1, 6))
+    cells = [[draw(CELL) for _ in range(w)] for _ in range(h)]
+    flat = draw(st.permutations(range(h * w)))
+    s, g = flat[0], flat[1]
+    cells[s // w][s % w] = "S"
+    cells[g // w][g % w] = "G"
+    return "\n".join("".join(row) for row in cells)
+
+
+@st.composite
+def worlds(draw):
+    text = draw(maps_text())
+    actions = draw(st.sampled_from([4, 8]))
+    h, w = len(text.splitlines()), len(text.splitlines()[0])
+    drift = draw(
+        st.lists(st.integers(-2, 2), min_size=h * w * 2, max_size=h * w * 2).map(
+            lambda v: np.array(v).reshape(h, w, 2)
+        )
+    )
+    prob = draw(st.floats(0, 1))
+    return text, actions, drift, prob
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.text(alphabet="#SG.129x \n", max_size=40))
+def test_parser_accepts_or_explains(text):
+    try:
+        grid = GridWorld.from_ascii(text)
+    except ValueError as err:
+        assert str(err)  # a reason, never a crash of another kind
+        return
+    assert GridWorld.from_ascii(grid.to_ascii()).to_ascii() == grid.to_ascii()
+
+
+@settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(worlds())
+def test_model_invariants(world):
+    text, actions, drift, prob = world
+    try:
+        grid = GridWorld.from_ascii(text, actions=actions, drift=drift, drift_prob=prob)
+    except ValueError as err:
+        assert "cannot be reached" in str(err)
+        return
+    assert grid.to_ascii() == text
+    mdp = grid.to_mdp()
+    out = mdp.outcomes
+    np.testing.assert_allclose(mdp.P.sum(axis=2), 1.0)
+    assert np.all(np.isfinite(mdp.R))
+    live = ~mdp.terminal
+    # o1 is minus the commanded move's length; o2 is never positive.
+    lengths = np.hypot(*grid.moves.T)
+    real = (out.prob > 0) & live[:, None, None]
+    commanded = np.broadcast_to(lengths[None, :, None], out.prob.shape)
+    np.testing.assert_allclose(out.reward[..., 0][real], -commanded[real])
+    assert np.all(out.reward[..., 1] <= 0)
+    # Never into an obstacle; collisions stay put and are penalised.
+    cells = grid.cells[out.next_state]
+    assert not grid.obstacles[cells[..., 0], cells[..., 1]].any()
+    s_idx = np.broadcast_to(np.arange(grid.n_states)[:, None, None], out.next_state.shape)
+    assert np.all(out.next_state[out.collision] == s_idx[out.collision])
+    if grid.collision_penalty > 0:
+        assert np.all(out.reward[..., 1][out.collision] <= -grid.collision_penalty)
+    # The exact DP answer is a fixed point its own policy evaluation reproduces.
+    sol = value_iteration(mdp, [0.5, 0.5], gamma=0.9)
+    np.testing.assert_allclose(policy_evaluation(mdp, sol.policy, 0.9), sol.V_vector, atol=1e-8)
+    assert sol.optimal_actions[np.arange(mdp.n_states), sol.policy].all()
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.integers(-4, 4), st.integers(-4, 4))
+def test_swept_cells_contain_the_target_and_are_symmetric(dr, dc):
+    cells = set(swept_offsets(dr, dc))
+    if (dr, dc) != (0, 0):
+        assert (dr, dc) in cells
+    assert {(-i, -j) for i, j in cells} == set(swept_offsets(-dr, -dc))
+    # Straight moves sweep only their own line; the unit diagonal both orthogonal neighbours.
+    if dr == 0 or dc == 0:
+        assert all(i == 0 or j == 0 for i, j in cells)
+    assert set(swept_offsets(1, 1)) == {(0, 1), (1, 0), (1, 1)}
