@@ -105,20 +105,20 @@ def value_iteration(
     out = mdp.outcomes
     rw = mdp.R @ w
     rw[mdp.terminal] = 0.0
-    p, nxt = out.prob, out.next_state
+    gp, nxt = gamma * out.prob, out.next_state
     V = np.zeros(mdp.n_states)
     sweeps = 0
     while sweeps < max_sweeps:
         sweeps += 1
         # Q(s, a) = r_w(s, a) + gamma sum_s' P(s'|s, a) V(s');  V(s) <- max_a Q(s, a)
-        q = rw + gamma * (p * V[nxt]).sum(axis=2)
+        q = rw + np.einsum("sak,sak->sa", gp, V[nxt])
         V_new = q.max(axis=1)
         V_new[mdp.terminal] = 0.0
         delta = np.abs(V_new - V).max()
         V = V_new
         if delta <= tol * max(1.0, np.abs(V).max()):
             break
-    policy, _ = greedy(rw + gamma * (p * V[nxt]).sum(axis=2))
+    policy, _ = greedy(rw + np.einsum("sak,sak->sa", gp, V[nxt]))
     improvements = 0
     while True:
         V_vec = policy_evaluation(mdp, policy, gamma)
@@ -141,8 +141,12 @@ def policy_evaluation(mdp: MOMDP, policy, gamma: float = DEFAULT_GAMMA) -> np.nd
     _check_mdp(mdp)
     gamma = check_gamma(gamma)
     pi = policy_matrix(policy, mdp.n_states, mdp.n_actions)
-    P_pi = np.einsum("sa,sat->st", pi, mdp.P)
-    R_pi = np.einsum("sa,sam->sm", pi, mdp.R)
+    if np.ndim(policy) == 1:  # deterministic: pick rows instead of mixing them
+        rows = np.arange(mdp.n_states), np.asarray(policy)
+        P_pi, R_pi = mdp.P[rows], mdp.R[rows]
+    else:
+        P_pi = np.einsum("sa,sat->st", pi, mdp.P)
+        R_pi = np.einsum("sa,sam->sm", pi, mdp.R)
     live = ~mdp.terminal
     if gamma == 1.0:
         stuck = ~_reaches_terminal(P_pi, mdp.terminal) & live

@@ -56,3 +56,21 @@ def land(cell, displacement, obstacles: np.ndarray) -> tuple[tuple[int, int], bo
         if obstacles[r + i, c + j]:
             return (r, c), True
     return (tr, tc), False
+
+
+def land_many(cells: np.ndarray, displacements: np.ndarray, obstacles: np.ndarray):
+    """:func:`land` for many moves at once: (N, 2) cells and displacements ->
+    ((N, 2) cells entered, (N,) collided). Same rule, grouped by displacement."""
+    H, W = obstacles.shape
+    cells = np.asarray(cells, dtype=np.int64)
+    target = cells + np.asarray(displacements, dtype=np.int64)
+    target[:, 0] = target[:, 0].clip(0, H - 1)
+    target[:, 1] = target[:, 1].clip(0, W - 1)
+    rel = target - cells
+    collided = np.zeros(len(cells), dtype=bool)
+    for dr, dc in np.unique(rel, axis=0):
+        idx = np.flatnonzero((rel[:, 0] == dr) & (rel[:, 1] == dc))
+        for i, j in swept_offsets(int(dr), int(dc)):
+            collided[idx] |= obstacles[cells[idx, 0] + i, cells[idx, 1] + j]
+    entered = np.where(collided[:, None], cells, target)
+    return entered, collided

@@ -22,7 +22,7 @@ import numpy as np
 
 from ._checks import _show, check_nonnegative
 from .actions import move_length, moves
-from .drift import land
+from .drift import land, land_many
 from .momdp import MOMDP, Outcomes
 from .rewards import OBJECTIVES, safety_penalty
 
@@ -258,21 +258,49 @@ class GridWorld:
 
     @cached_property
     def outcomes(self) -> Outcomes:
-        """The whole model in sparse form (see :class:`mqteach.momdp.Outcomes`)."""
+        """The whole model in sparse form (see :class:`mqteach.momdp.Outcomes`).
+
+        The same rule as :meth:`step_outcomes`, for all states and actions at once:
+        outcome 0 is "the current acts" (probability drift_prob), outcome 1 "it does
+        not"; where both land alike they are merged into outcome 0.
+        """
         S, A = self.n_states, self.n_actions
-        table = [[self.step_outcomes(self.cells[s], a) for a in range(A)] for s in range(S)]
-        K = max(len(o) for row in table for o in row)
-        ns = np.zeros((S, A, K), dtype=np.int64)
-        prob = np.zeros((S, A, K))
-        reward = np.zeros((S, A, K, len(OBJECTIVES)))
-        collision = np.zeros((S, A, K), dtype=bool)
-        for s, row in enumerate(table):
-            for a, outs in enumerate(row):
-                ns[s, a, :] = s
-                for k, (p, nxt, r, col) in enumerate(outs):
-                    ns[s, a, k] = self.state_of[nxt]
-                    prob[s, a, k], reward[s, a, k], collision[s, a, k] = p, r, col
-        return Outcomes(ns, prob, reward, collision)
+        cells = np.repeat(self.cells, A, axis=0)  # (S*A, 2), state-major
+        move = np.tile(self.moves, (S, 1))
+        drift = self.drift[cells[:, 0], cells[:, 1]]
+        p = self.drift_prob[cells[:, 0], cells[:, 1]]
+        p = np.where(drift.any(axis=1), p, 0.0)
+        branches = [
+            land_many(cells, move + drift, self.obstacles),
+            land_many(cells, move, self.obstacles),
+        ]
+        K = 2 if (p > 0).any() else 1
+        branches = branches[2 - K :]
+        probs = [p, 1.0 - p][2 - K :]
+        ns = np.stack([self.state_of[e[:, 0], e[:, 1]] for e, _ in branches], axis=1)
+        col = np.stack([c for _, c in branches], axis=1)
+        prob = np.stack(probs, axis=1)
+        if K == 2:
+            same = (ns[:, 0] == ns[:, 1]) & (col[:, 0] == col[:, 1])
+            prob[same, 0] = 1.0
+            prob[same, 1] = 0.0
+            unused = prob[:, 0] == 0  # the current never acts here: outcome 1 moves first
+            ns[unused] = ns[unused][:, ::-1]
+            col[unused] = col[unused][:, ::-1]
+            prob[unused] = prob[unused][:, ::-1]
+        entered = self.cells[ns]
+        reward = np.empty((S * A, K, len(OBJECTIVES)))
+        reward[..., 0] = -np.hypot(move[:, 0], move[:, 1])[:, None]
+        reward[..., 1] = (
+            -self.penalty[entered[..., 0], entered[..., 1]] - self.collision_penalty * col
+        )
+        goal = self.state_of[self.goal]
+        shape = (S, A, K)
+        ns, prob, col = ns.reshape(shape), prob.reshape(shape), col.reshape(shape)
+        reward = reward.reshape(shape + (len(OBJECTIVES),))
+        ns[goal], prob[goal], col[goal], reward[goal] = goal, 0.0, False, 0.0
+        prob[goal, :, 0] = 1.0  # the goal is absorbing
+        return Outcomes(ns, prob, reward, col)
 
     @cached_property
     def reachable(self) -> np.ndarray:

@@ -92,3 +92,32 @@ def test_swept_cells_contain_the_target_and_are_symmetric(dr, dc):
     if dr == 0 or dc == 0:
         assert all(i == 0 or j == 0 for i, j in cells)
     assert set(swept_offsets(1, 1)) == {(0, 1), (1, 0), (1, 1)}
+
+
+@settings(max_examples=60, deadline=None)
+@given(worlds())
+def test_vectorised_outcomes_equal_the_one_cell_rule(world):
+    text, actions, drift, prob = world
+    try:
+        grid = GridWorld.from_ascii(text, actions=actions, drift=drift, drift_prob=prob)
+    except ValueError:
+        return
+    out = grid.outcomes
+    for s in range(grid.n_states):
+        for a in range(grid.n_actions):
+            ref = {
+                (int(grid.state_of[n]), c): (p, tuple(r))
+                for p, n, r, c in grid.step_outcomes(grid.cells[s], a)
+            }
+            got = {
+                (int(out.next_state[s, a, k]), bool(out.collision[s, a, k])): (
+                    out.prob[s, a, k],
+                    tuple(out.reward[s, a, k]),
+                )
+                for k in range(out.prob.shape[2])
+                if out.prob[s, a, k] > 0
+            }
+            assert ref.keys() == got.keys()
+            for key, (p, r) in ref.items():
+                assert abs(got[key][0] - p) < 1e-12
+                np.testing.assert_allclose(got[key][1], r, atol=1e-12)
