@@ -1,0 +1,24 @@
+"""The pymunk drift world: ocean currents, a robot, static plans against learned policies.
+
+``world`` (the pymunk space), ``robot``, ``currents``, ``controllers``,
+``simulate`` (one episode), ``evaluate`` (many seeds), ``animate`` and ``cli``.
+pymunk is imported only when a space is built.
+"""
+
+from .controllers import LearnedPolicy, PlanFollower, ReplanningAStar
+from .currents import CURRENTS, Current, make_current
+from .robot import Robot
+from .simulate import METRICS, Episode, simulate
+
+__all__ = [
+    "CURRENTS",
+    "METRICS",
+    "Current",
+    "Episode",
+    "LearnedPolicy",
+    "PlanFollower",
+    "ReplanningAStar",
+    "Robot",
+    "make_current",
+    "simulate",
+]

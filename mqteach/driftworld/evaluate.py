@@ -1,0 +1,225 @@
+"""Many seeded episodes, many controllers: the drift world's tidy table.
+
+``evaluate`` runs every controller on every seed under one current and strength
+and returns one row (a dict) per episode; ``sweep`` repeats it over strengths;
+``summarise`` groups rows into means; ``format_table`` prints them. Episode seed s
+makes the current with seed s (its gusts, the gyre's phase) and starts the episode
+with seed s, so every controller meets the same water from the same start, and
+the same seeds give the same table.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from collections.abc import Callable, Iterable, Mapping
+
+import numpy as np
+
+from .._checks import _show
+from .currents import make_current
+from .simulate import DT, METRICS, TIME_LIMIT, simulate
+
+KEYS = ("current", "strength", "controller", "seed")
+SUMMARY = (
+    "n",
+    "success_rate",
+    "collisions",
+    "contact_time",
+    "unsafe_time",
+    "unsafe_exposure",
+    "path_length",
+    "time_to_goal",
+    "energy",
+)
+
+
+def _seeds(seeds) -> list[int]:
+    if isinstance(seeds, numbers.Integral) and not isinstance(seeds, bool):
+        if seeds < 1:
+            raise ValueError(f"seeds must be >= 1 (a count) or a list of seeds, got {seeds!r}")
+        return list(range(int(seeds)))
+    try:
+        out = [int(s) for s in seeds]
+    except (TypeError, ValueError):
+        raise TypeError(
+            f"seeds must be a count or an iterable of ints, got {_show(seeds)}"
+        ) from None
+    if not out:
+        raise ValueError("seeds must not be empty")
+    return out
+
+
+def _controllers(controllers) -> list:
+    items = list(controllers.values()) if isinstance(controllers, Mapping) else list(controllers)
+    if not items:
+        raise ValueError("controllers must hold at least one controller")
+    labels = [getattr(c, "label", None) for c in items]
+    if len(set(labels)) != len(labels):
+        raise ValueError(f"controllers must have distinct labels, got {labels}")
+    return items
+
+
+def evaluate(
+    world,
+    controllers,
+    current: str = "double-gyre",
+    strength: float = 0.5,
+    seeds=10,
+    robot=None,
+    dt: float = DT,
+    time_limit: float = TIME_LIMIT,
+    progress: bool = True,
+    current_options: dict | None = None,
+    _bar=None,
+) -> list[dict]:
+    """One row per (controller, seed): :data:`KEYS` and the episode's :data:`METRICS`.
+
+    Args:
+        world: the ContinuousWorld.
+        controllers: a list of controllers (distinct ``label``) or a dict of them.
+        current: a current's name (:data:`mqteach.driftworld.currents.CURRENTS`).
+        strength: its peak speed, m/s.
+        seeds: a count N (seeds 0..N-1) or the seeds themselves.
+        progress: show a tqdm progress bar.
+        current_options: extra arguments of :func:`make_current`.
+    """
+    from tqdm.auto import tqdm
+
+    items = _controllers(controllers)
+    seed_list = _seeds(seeds)
+    options = dict(current_options or {})
+    make_current(current, world, strength, seed=0, **options)  # validate before the loop
+    bar = _bar or tqdm(
+        total=len(items) * len(seed_list), disable=not progress, desc=f"{current} {strength:g}"
+    )
+    rows = []
+    for seed in seed_list:
+        water = make_current(current, world, strength, seed=seed, **options)
+        for ctrl in items:
+            ep = simulate(world, water, ctrl, robot=robot, seed=seed, dt=dt, time_limit=time_limit)
+            rows.append(
+                {
+                    "current": current,
+                    "strength": float(strength),
+                    "controller": ctrl.label,
+                    "seed": seed,
+                    **ep.metrics,
+                }
+            )
+            bar.update(1)
+    if _bar is None:
+        bar.close()
+    return rows
+
+
+def sweep(
+    world,
+    lineup: Callable | Mapping | Iterable,
+    current: str = "double-gyre",
+    strengths=(0.0, 0.25, 0.5, 0.75, 1.0),
+    seeds=10,
+    progress: bool = True,
+    **kwargs,
+) -> list[dict]:
+    """:func:`evaluate` at each strength; ``lineup(strength)`` may build the
+    controllers for each (a learned policy trained for that current), or be fixed."""
+    from tqdm.auto import tqdm
+
+    strengths = [float(s) for s in strengths]
+    seed_list = _seeds(seeds)
+    rows = []
+    with tqdm(total=None, disable=not progress, desc=f"{current} sweep") as bar:
+        for s in strengths:
+            controllers = lineup(s) if callable(lineup) else lineup
+            items = _controllers(controllers)
+            bar.total = (bar.total or 0) + len(items) * len(seed_list)
+            bar.refresh()
+            rows += evaluate(world, items, current, s, seed_list, _bar=bar, **kwargs)
+    return rows
+
+
+def summarise(rows: list[dict], by=("current", "strength", "controller")) -> list[dict]:
+    """Means over the episodes of each group, in first-seen order.
+
+    ``success_rate`` is the fraction of successes; ``time_to_goal`` the mean over
+    successful episodes (nan if none); the others are means over all episodes.
+    """
+    groups: dict[tuple, list[dict]] = {}
+    for row in rows:
+        groups.setdefault(tuple(row[k] for k in by), []).append(row)
+    out = []
+    for key, members in groups.items():
+
+        def mean(name, members=members):
+            return float(np.mean([m[name] for m in members]))
+
+        arrived = [m["time_to_goal"] for m in members if m["success"]]
+        summary = dict(zip(by, key, strict=True))
+        summary.update(
+            n=len(members),
+            success_rate=mean("success"),
+            collisions=mean("collisions"),
+            contact_time=mean("contact_time"),
+            unsafe_time=mean("unsafe_time"),
+            unsafe_exposure=mean("unsafe_exposure"),
+            path_length=mean("path_length"),
+            time_to_goal=float(np.mean(arrived)) if arrived else math.nan,
+            energy=mean("energy"),
+        )
+        out.append(summary)
+    return out
+
+
+def to_array(rows: list[dict]) -> np.ndarray:
+    """The rows as a numpy structured array (one field per column)."""
+    if not rows:
+        raise ValueError("rows must not be empty")
+    names = list(rows[0])
+    dtypes = []
+    for name in names:
+        v = rows[0][name]
+        if isinstance(v, str):
+            dtypes.append((name, f"U{max(len(r[name]) for r in rows)}"))
+        elif isinstance(v, bool | np.bool_):
+            dtypes.append((name, bool))
+        elif isinstance(v, numbers.Integral):
+            dtypes.append((name, np.int64))
+        else:
+            dtypes.append((name, float))
+    return np.array([tuple(r[n] for n in names) for r in rows], dtype=dtypes)
+
+
+def format_table(rows: list[dict], columns=None, digits: int = 2) -> str:
+    """A plain-text table of ``rows`` (dicts), one line each, columns aligned."""
+    if not rows:
+        return "(no rows)"
+    columns = list(rows[0]) if columns is None else list(columns)
+
+    def cell(v):
+        if isinstance(v, bool | np.bool_):
+            return "yes" if v else "no"
+        if isinstance(v, numbers.Integral):
+            return str(v)
+        if isinstance(v, numbers.Real):
+            return "nan" if math.isnan(v) else f"{v:.{digits}f}"
+        return str(v)
+
+    body = [[cell(r[c]) for c in columns] for r in rows]
+    widths = [max(len(c), *(len(b[i]) for b in body)) for i, c in enumerate(columns)]
+    lines = ["  ".join(c.rjust(w) for c, w in zip(columns, widths, strict=True))]
+    lines.append("  ".join("-" * w for w in widths))
+    lines += ["  ".join(v.rjust(w) for v, w in zip(b, widths, strict=True)) for b in body]
+    return "\n".join(lines)
+
+
+__all__ = [
+    "KEYS",
+    "METRICS",
+    "SUMMARY",
+    "evaluate",
+    "format_table",
+    "summarise",
+    "sweep",
+    "to_array",
+]

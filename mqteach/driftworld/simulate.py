@@ -1,0 +1,172 @@
+"""One episode in the drift world: a controller drives the robot through a current.
+
+Each step of length dt the controller picks a thrust F (clipped to the robot's
+limit), the water pulls with drag c (u(x, y, t) - v), pymunk integrates and
+resolves contacts. The episode ends when the robot's centre is within the goal
+radius (success) or at the time limit.
+
+Metrics (one episode):
+    success: reached the goal within ``time_limit``.
+    time_to_goal: s, the time of arrival (nan without success).
+    collisions: contacts begun with an obstacle or the border (pymunk callback).
+    contact_time: s, time spent touching an obstacle or the border.
+    unsafe_time: s, time with the robot's centre inside an unsafe cell.
+    unsafe_exposure: level s, the same integral weighted by the cell's danger level.
+    path_length: m, distance travelled.
+    energy: N s, the integral of |F| dt.
+    final_distance: m, from the robot to the goal at the end.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._checks import check_nonnegative
+from .robot import Robot
+
+DT = 0.05  # s, the control and physics step (20 Hz)
+TIME_LIMIT = 90.0  # s
+START_JITTER = 0.1  # cells: the start is drawn uniformly in a disc of this radius
+
+METRICS = (
+    "success",
+    "time_to_goal",
+    "collisions",
+    "contact_time",
+    "unsafe_time",
+    "unsafe_exposure",
+    "path_length",
+    "energy",
+    "final_distance",
+)
+
+
+@dataclass(frozen=True, eq=False)
+class Episode:
+    """What :func:`simulate` returns.
+
+    Attributes:
+        label: the controller's label.
+        times: (n,) s, the time of each recorded state (0 first).
+        positions: (n, 2) m, the robot's centre (x, y).
+        thrusts: (n - 1, 2) N, the thrust applied in each step.
+        metrics: dict of :data:`METRICS`.
+    """
+
+    label: str
+    times: np.ndarray
+    positions: np.ndarray
+    thrusts: np.ndarray
+    metrics: dict
+
+
+def episode_rngs(seed):
+    """(start generator, controller generator) of an episode: independent streams."""
+    start_rng, ctrl_rng = np.random.default_rng(seed).spawn(2)
+    return start_rng, ctrl_rng
+
+
+def simulate(
+    world,
+    current,
+    controller,
+    robot: Robot | None = None,
+    seed=0,
+    dt: float = DT,
+    time_limit: float = TIME_LIMIT,
+    start_jitter: float = START_JITTER,
+) -> Episode:
+    """Run one episode; same inputs and seed, same numbers (bit for bit).
+
+    Args:
+        world: the ContinuousWorld.
+        current: a :class:`~mqteach.driftworld.currents.Current` over ``world``.
+        controller: a controller (see :mod:`mqteach.driftworld.controllers`).
+        robot: the Robot (default ``Robot()``).
+        seed: seeds the start jitter and the controller's tie-breaks (the
+            current carries its own seed).
+        dt: s, the step; time_limit: s, the episode's length at most.
+        start_jitter: cells, radius of the random start around ``world.start``.
+    """
+    from .world import PhysicsWorld
+
+    robot = Robot() if robot is None else robot
+    if not isinstance(robot, Robot):
+        raise TypeError(f"robot must be a Robot, got {type(robot).__name__}")
+    dt = check_nonnegative("dt", dt)
+    if dt == 0:
+        raise ValueError("dt must be > 0 seconds, got 0")
+    time_limit = check_nonnegative("time_limit", time_limit)
+    start_jitter = check_nonnegative("start_jitter", start_jitter)
+    if current.world is not world:
+        raise ValueError(
+            "current must be made over the same world (make_current(name, world, ...))"
+        )
+    start_rng, ctrl_rng = episode_rngs(seed)
+    # Uniform in a disc: radius sqrt(U) R, angle uniform.
+    rad = start_jitter * world.cell_size * math.sqrt(start_rng.random())
+    ang = 2 * math.pi * start_rng.random()
+    start = (world.start[0] + rad * math.cos(ang), world.start[1] + rad * math.sin(ang))
+    phys = PhysicsWorld(world, robot, position=start)
+    controller.reset(world, robot, ctrl_rng)
+
+    body, space = phys.body, phys.space
+    level = world.grid.danger.tolist()
+    H, W = world.grid.shape
+    cs = world.cell_size
+    gx, gy = world.goal
+    goal_r = world.goal_radius
+    c_drag = robot.drag
+    n_steps = int(round(time_limit / dt))
+    xs, ys, fxs, fys = [start[0]], [start[1]], [], []
+    energy = length = unsafe = exposure = contact = 0.0
+    success = False
+    x, y = start
+    steps = 0
+    for k in range(n_steps):
+        t = k * dt
+        vx, vy = body.velocity
+        fx, fy = robot.clip(*controller.thrust(x, y, vx, vy, t))
+        u, v = current.velocity(x, y, t)
+        # m dv/dt = F + c (u - v)
+        body.force = (fx + c_drag * (u - vx), fy + c_drag * (v - vy))
+        space.step(dt)
+        steps = k + 1
+        nx, ny = body.position
+        length += math.hypot(nx - x, ny - y)
+        x, y = nx, ny
+        xs.append(x)
+        ys.append(y)
+        fxs.append(fx)
+        fys.append(fy)
+        energy += math.hypot(fx, fy) * dt
+        lv = level[min(max(int(y // cs), 0), H - 1)][min(max(int(x // cs), 0), W - 1)]
+        if lv:
+            unsafe += dt
+            exposure += lv * dt
+        if phys.touching:
+            contact += dt
+        if math.hypot(x - gx, y - gy) <= goal_r:
+            success = True
+            break
+    metrics = {
+        "success": success,
+        "time_to_goal": steps * dt if success else float("nan"),
+        "collisions": phys.collisions,
+        "contact_time": contact,
+        "unsafe_time": unsafe,
+        "unsafe_exposure": exposure,
+        "path_length": length,
+        "energy": energy,
+        "final_distance": math.hypot(x - gx, y - gy),
+    }
+    return Episode(
+        label=getattr(controller, "label", type(controller).__name__),
+        times=np.arange(steps + 1) * dt,
+        positions=np.column_stack([xs, ys]),
+        thrusts=np.column_stack([fxs, fys]) if fxs else np.zeros((0, 2)),
+        metrics=metrics,
+    )
