@@ -50,6 +50,8 @@ START_COLOR = "#2ca02c"
 GOAL_COLOR = "#d4a017"
 OBSTACLE_COLOR = "#222222"
 WRONG_COLOR = "#d62728"
+ARROW_COLOR = "#333333"
+ARROW_LENGTH = 0.6  # in cells
 
 
 def color_of(label: str) -> str:
@@ -303,6 +305,18 @@ def wrong_states(grid: GridWorld, policy, optimal) -> np.ndarray:
     return wrong
 
 
+def policy_arrows(grid: GridWorld, policy) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(states, xy, uv): the free non-goal states, their cell centres (x, y) and the
+    arrow (dx, dy) of length ``ARROW_LENGTH`` along each state's move (dcol, drow)."""
+    grid = _check_grid(grid)
+    pol = _check_policy(grid, policy)
+    states = np.flatnonzero(np.arange(grid.n_states) != grid.state_of[grid.goal])
+    cells = grid.cells[states]
+    move = grid.moves[pol[states]][:, ::-1].astype(float)
+    move *= ARROW_LENGTH / np.linalg.norm(move, axis=1, keepdims=True)
+    return states, cells[:, ::-1] + 0.5, move
+
+
 def plot_policy(grid: GridWorld, policy, ax=None, optimal=None):
     """An arrow in every free non-goal cell for the action ``policy`` takes there.
 
@@ -315,19 +329,16 @@ def plot_policy(grid: GridWorld, policy, ax=None, optimal=None):
     fig, ax = _figure_and_axes(ax)
     if not _has_map(ax):
         plot_map(grid, ax=ax, drift=False)
-    states = np.flatnonzero(np.arange(grid.n_states) != grid.state_of[grid.goal])
-    cells = grid.cells[states]
-    move = grid.moves[pol[states]].astype(float)
-    move /= np.linalg.norm(move, axis=1, keepdims=True)
+    states, xy, uv = policy_arrows(grid, pol)
     wrong = np.zeros(grid.n_states, bool) if optimal is None else wrong_states(grid, pol, optimal)
-    colors = np.where(wrong[states], WRONG_COLOR, "#333333")
-    # Arrows of length 0.6 centred on the cell centre, along (dcol, drow).
+    colors = np.where(wrong[states], WRONG_COLOR, ARROW_COLOR)
     ax.quiver(
-        cells[:, 1] + 0.5 - 0.3 * move[:, 1],
-        cells[:, 0] + 0.5 - 0.3 * move[:, 0],
-        move[:, 1] * 0.6,
-        move[:, 0] * 0.6,
+        xy[:, 0],
+        xy[:, 1],
+        uv[:, 0],
+        uv[:, 1],
         color=list(colors),
+        pivot="middle",
         angles="xy",
         scale_units="xy",
         scale=1.0,

@@ -183,10 +183,9 @@ def test_one_arrow_per_free_non_goal_cell_pointing_along_the_action(big):
     np.testing.assert_allclose(q.U, 0.6 * move[:, 1])
     np.testing.assert_allclose(q.V, 0.6 * move[:, 0])
     # Each arrow is centred on its cell's centre.
-    tails = q.get_offsets()
+    assert q.pivot == "middle"
     cells = grid.cells[states]
-    np.testing.assert_allclose(tails[:, 0] + q.U / 2, cells[:, 1] + 0.5)
-    np.testing.assert_allclose(tails[:, 1] + q.V / 2, cells[:, 0] + 0.5)
+    np.testing.assert_allclose(q.get_offsets(), cells[:, ::-1] + 0.5)
 
 
 def test_marked_cells_are_exactly_the_non_optimal_ones(big):
