@@ -1,0 +1,75 @@
+"""The naive reference: the paper's Algorithm 1, transcribed line by line in plain Python.
+
+Nested lists for the Q-table, Python floats, one ``random.Random`` instance seeded by
+the caller; the same semantics as :func:`mqteach.learner.train` (epsilon-greedy or
+softmax selection on the SOF, greedy a* with random ties, vector TD update of all m
+components, outcomes sampled from ``mdp.outcomes`` by inverse CDF, step limit).
+Only its speed is compared: its random stream differs from the library's.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+
+
+def naive_mq_learning(mdp, weights, strategy, params, alpha, gamma, max_steps, seed):
+    """Train; ``params`` is the epsilon (or tau) of each episode. Returns (Q, steps)."""
+    out = mdp.outcomes
+    next_state = out.next_state.tolist()
+    cumulative = out.cumulative.tolist()
+    reward = out.reward.tolist()
+    terminal = mdp.terminal.tolist()
+    S, A, m = mdp.n_states, mdp.n_actions, mdp.n_objectives
+    total = sum(weights)
+    w = [x / total for x in weights]
+    rand = random.Random(seed)
+    Q = [[[0.0] * m for _ in range(A)] for _ in range(S)]
+    steps = []
+
+    def sof(q):  # SOF(Q(s, a)) = sum_o w_o Q_o(s, a)
+        return sum(w[o] * q[o] for o in range(m))
+
+    def greedy(s):  # argmax_a SOF(Q(s, a)), random among ties
+        values = [sof(Q[s][a]) for a in range(A)]
+        best = max(values)
+        return rand.choice([a for a in range(A) if values[a] == best])
+
+    for param in params:  # 1: for each episode
+        s = mdp.start  # 2: initialise s
+        t = 0
+        while t < max_steps:  # 3: repeat for each step of the episode
+            if strategy == "softmax":  # 4: choose a from s (Boltzmann, roulette wheel)
+                values = [sof(Q[s][a]) for a in range(A)]
+                best = max(values)
+                p = [math.exp((v - best) / param) for v in values]
+                u = rand.random() * sum(p)
+                a, acc = A - 1, 0.0
+                for b in range(A):
+                    acc += p[b]
+                    if u < acc:
+                        a = b
+                        break
+            elif rand.random() < param:  # 4: choose a from s (epsilon-greedy)
+                a = rand.randrange(A)
+            else:
+                a = greedy(s)
+            u = rand.random()  # 5: take a, observe r and s'
+            k = 0
+            while k < len(cumulative[s][a]) - 1 and cumulative[s][a][k] <= u:
+                k += 1
+            s2, r = next_state[s][a][k], reward[s][a][k]
+            t += 1
+            if terminal[s2]:  # 6-8: a* = argmax SOF(Q(s', .)); vector TD update
+                for o in range(m):
+                    Q[s][a][o] += alpha * (r[o] - Q[s][a][o])
+            else:
+                a_star = greedy(s2)
+                for o in range(m):
+                    delta = r[o] + gamma * Q[s2][a_star][o] - Q[s][a][o]
+                    Q[s][a][o] += alpha * delta
+            s = s2  # 9: s <- s'
+            if terminal[s]:  # 10: until s is terminal
+                break
+        steps.append(t)
+    return Q, steps

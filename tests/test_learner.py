@@ -1,0 +1,168 @@
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium import spaces
+
+from mqteach import MOMDP, Outcomes, maps, policy_evaluation, value_iteration
+from mqteach.experiment import expected_steps
+from mqteach.learner import DEFAULT_MAX_STEPS, train
+from mqteach.schedules import ExponentialDecay
+from mqteach.strategies import DEFAULT_ADAPTIVE_EPSILON, DEFAULT_TAU, EpsilonGreedy, Softmax
+
+
+@pytest.fixture(scope="module")
+def wei_ni():
+    return maps.wei_ni_2019().to_mdp()
+
+
+def path_only(grid) -> MOMDP:
+    """The grid's MOMDP with the path objective alone (m = 1)."""
+    mdp, out = grid.to_mdp(), grid.outcomes
+    o1 = Outcomes(out.next_state, out.prob, out.reward[..., :1], out.collision)
+    return MOMDP(mdp.P, mdp.R[..., :1], mdp.terminal, mdp.start, ("path",), outcomes=o1)
+
+
+def test_same_seed_same_curves_different_seeds_differ(wei_ni):
+    a = train(wei_ni, strategy="softmax", episodes=200, seed=7)
+    b = train(wei_ni, strategy="softmax", episodes=200, seed=7)
+    c = train(wei_ni, strategy="softmax", episodes=200, seed=8)
+    np.testing.assert_array_equal(a.steps, b.steps)
+    np.testing.assert_array_equal(a.Q, b.Q)
+    np.testing.assert_array_equal(a.returns, b.returns)
+    assert not np.array_equal(a.steps, c.steps)
+    g1, g2 = np.random.default_rng(5), np.random.default_rng(5)
+    np.testing.assert_array_equal(
+        train(wei_ni, seed=g1, episodes=20).Q, train(wei_ni, seed=g2, episodes=20).Q
+    )
+
+
+@pytest.mark.parametrize("strategy", ["epsilon-greedy", "softmax", "greedy"])
+def test_compiled_and_plain_python_paths_are_identical(wei_ni, strategy, monkeypatch):
+    from mqteach import _fastloop
+
+    assert _fastloop.use_numba()
+    fast = train(wei_ni, strategy=strategy, episodes=15, seed=3)
+    monkeypatch.setenv("MQTEACH_NO_NUMBA", "1")
+    assert not _fastloop.use_numba()
+    slow = train(wei_ni, strategy=strategy, episodes=15, seed=3)
+    np.testing.assert_array_equal(fast.steps, slow.steps)
+    np.testing.assert_array_equal(fast.Q, slow.Q)
+    np.testing.assert_array_equal(fast.collisions, slow.collisions)
+    assert fast.steps.sum() > 100  # the comparison covered real work
+
+
+def test_windy_gridworld_m1_is_textbook_q_learning():
+    # Sutton and Barto, Example 6.5: the optimal path takes 15 steps.
+    mdp = path_only(maps.windy_gridworld(actions=4))
+    r = train(
+        mdp, weights=(1.0,), strategy=EpsilonGreedy(0.1), episodes=500, alpha=0.5, gamma=1.0, seed=0
+    )
+    assert r.Q.shape == (mdp.n_states, 4, 1)
+    assert expected_steps(mdp, r.policy) == pytest.approx(maps.WINDY_OPTIMAL_STEPS)
+    assert r.steps[-50:].min() == maps.WINDY_OPTIMAL_STEPS
+
+
+def test_drift_free_map_return_within_one_percent_of_dp():
+    mdp = maps.wei_ni_2019(drift_prob=0.0).to_mdp()
+    opt = value_iteration(mdp, (0.5, 0.5))
+    r = train(mdp, strategy="adaptive-epsilon", episodes=1000, seed=0)
+    learned = policy_evaluation(mdp, r.policy)[mdp.start] @ opt.weights
+    best = opt.V[mdp.start]
+    assert abs(learned - best) <= 0.01 * abs(best)
+
+
+def test_exploration_schedules_reach_their_floors(wei_ni):
+    a = train(wei_ni, strategy="adaptive-epsilon", episodes=1000, seed=1)
+    assert a.exploration[0] == DEFAULT_ADAPTIVE_EPSILON.start
+    assert a.exploration[-1] == DEFAULT_ADAPTIVE_EPSILON.floor
+    s = train(wei_ni, strategy="softmax", episodes=1000, seed=1)
+    assert s.exploration[0] == DEFAULT_TAU.start and s.exploration[-1] == DEFAULT_TAU.floor
+    assert np.all(np.diff(s.exploration) <= 0)
+    e = train(wei_ni, strategy="epsilon-greedy", episodes=10, seed=1)
+    np.testing.assert_array_equal(e.exploration, 0.1)
+
+
+def test_the_three_strategies_learn_the_optimal_length(wei_ni):
+    opt = expected_steps(wei_ni, value_iteration(wei_ni, (0.5, 0.5)).policy)
+    for strategy in ("epsilon-greedy", "adaptive-epsilon", "softmax"):
+        r = train(wei_ni, strategy=strategy, seed=2)
+        assert expected_steps(wei_ni, r.policy) <= 1.05 * opt, strategy
+        assert r.steps[:50].mean() > 3 * r.steps[-200:].mean()  # it learned
+
+
+def test_roulette_fails_with_the_papers_reason(wei_ni):
+    with pytest.raises(ValueError, match="non-negative fitness"):
+        train(wei_ni, strategy="roulette", episodes=5, seed=0)
+
+
+def test_roulette_works_on_positive_rewards():
+    # Two states, reward +1 for each move, the goal after action 1: fitness stays >= 0.
+    P = np.zeros((2, 2, 2))
+    P[0, 0, 0] = P[0, 1, 1] = P[1, :, 1] = 1.0
+    R = np.ones((2, 2, 1))
+    mdp = MOMDP(P, R, np.array([False, True]), 0)
+    r = train(mdp, weights=(1.0,), strategy="roulette", episodes=50, seed=0, max_steps=20)
+    assert np.all(r.Q >= 0) and r.steps.max() <= 20
+
+
+def test_step_limit_and_returns(wei_ni):
+    import mqteach.env
+
+    assert DEFAULT_MAX_STEPS == mqteach.env.DEFAULT_MAX_STEPS
+    r = train(wei_ni, strategy="greedy", episodes=3, seed=0, max_steps=7)
+    assert np.all(r.steps <= 7)
+    assert r.returns.shape == (3, 2) and np.all(r.returns[:, 0] <= -r.steps + 1e-9)
+
+
+def test_drift_grid_env_uses_the_fast_path(wei_ni):
+    from gymnasium.wrappers import TimeLimit
+
+    from mqteach.env import DriftGridEnv
+
+    env = TimeLimit(DriftGridEnv(wei_ni, max_episode_steps=50), 50)
+    r = train(env, strategy="softmax", episodes=5, seed=0)
+    assert r.mdp is wei_ni and r.max_steps == 50 and r.steps.max() <= 50
+
+
+class Chain(gym.Env):
+    """Five states in a row; 0 left, 1 right; the goal is state 4. Reward (-1, -a)."""
+
+    def __init__(self):
+        self.observation_space, self.action_space = spaces.Discrete(5), spaces.Discrete(2)
+        self.reward_space = spaces.Box(-1.0, 0.0, (2,))
+        self.reward_dim = 2
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.s = 0
+        return 0, {}
+
+    def step(self, a):
+        slip = self.np_random.random() < 0.1
+        self.s = min(4, self.s + 1) if (a == 1) != slip else max(0, self.s - 1)
+        return self.s, np.array([-1.0, -0.5 * a], np.float32), self.s == 4, False, {}
+
+
+def test_generic_gymnasium_env():
+    r = train(Chain(), weights=(0.5, 0.5), strategy="epsilon-greedy", episodes=300, seed=0)
+    assert r.mdp is None and r.Q.shape == (5, 2, 2)
+    np.testing.assert_array_equal(r.policy[:4], 1)
+    r2 = train(Chain(), weights=(0.5, 0.5), strategy="epsilon-greedy", episodes=300, seed=0)
+    np.testing.assert_array_equal(r.Q, r2.Q)
+
+
+def test_bad_arguments(wei_ni):
+    with pytest.raises(ValueError, match="strategy"):
+        train(wei_ni, strategy="boltzmann")
+    with pytest.raises(ValueError, match="weights"):
+        train(wei_ni, weights=(1, 1, 1))
+    with pytest.raises(ValueError, match="alpha"):
+        train(wei_ni, alpha=0)
+    with pytest.raises(TypeError, match="seed"):
+        train(wei_ni, seed="abc")
+    with pytest.raises(TypeError, match="env_or_mdp"):
+        train([1, 2, 3])
+    with pytest.raises(ValueError, match="tau"):
+        Softmax(ExponentialDecay(1.0, 0.0, 0.5))
+    with pytest.raises(ValueError, match="epsilon"):
+        EpsilonGreedy(2.0)
