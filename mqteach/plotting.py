@@ -505,6 +505,27 @@ def plot_learning_curves(
     return fig
 
 
+def pareto_xlim(values) -> tuple[float, float]:
+    """The x range that shows every point of a front with a 10 % margin."""
+    x0, x1 = float(np.min(values[:, 0])), float(np.max(values[:, 0]))
+    span = max(x1 - x0, 1e-9)
+    return x0 - 0.1 * span, x1 + 0.1 * span
+
+
+def pareto_isoline(values, weights, xlim=None) -> tuple[np.ndarray, np.ndarray]:
+    """(xs, ys) of the line ``w . x = max_v w . v`` across ``xlim`` (default
+    :func:`pareto_xlim`): the trade-offs the weighting values as much as its best
+    point (a vertical line if w_1 = 0)."""
+    w = np.asarray(weights, dtype=float) / np.sum(weights)
+    best = float(np.max(values @ w))
+    xs = np.array(pareto_xlim(values) if xlim is None else xlim, dtype=float)
+    if w[1] > 1e-12:
+        return xs, (best - w[0] * xs) / w[1]
+    lo, hi = float(np.min(values[:, 1])), float(np.max(values[:, 1]))
+    pad = max(hi - lo, 1.0)
+    return np.full(2, best / w[0]), np.array([lo - pad, hi + pad])
+
+
 def plot_pareto_front(
     front,
     ax=None,
@@ -526,6 +547,11 @@ def plot_pareto_front(
             f"plot_pareto_front draws two objectives: front.values must be (n, 2) with n >= 1, "
             f"got shape {values.shape}"
         )
+    points = dict(points or {})
+    for label, vec in points.items():
+        points[label] = vec = np.asarray(vec, dtype=float)
+        if vec.shape != (2,):
+            raise ValueError(f"points[{label!r}] must be a (2,) value vector, got {vec.shape}")
     fig, ax = _figure_and_axes(ax, figsize=(5.0, 4.0))
     black = STRATEGY_COLORS["optimal"]
     ax.plot(values[:, 0], values[:, 1], "-", color=black, linewidth=0.8, alpha=0.5)
@@ -556,23 +582,15 @@ def plot_pareto_front(
             gid="pareto-current",
             label=f"optimal for w = ({w[0]:.2f}, {w[1]:.2f})",
         )
-        # The iso-line w . x = w . v: all trade-offs this weighting values the same.
-        x0, x1 = values[:, 0].min(), values[:, 0].max()
-        span = max(x1 - x0, 1e-9)
-        xs = np.array([x0 - 0.1 * span, x1 + 0.1 * span])
-        if w[1] > 1e-12:
-            ys = (w @ v - w[0] * xs) / w[1]
-            ax.plot(xs, ys, ":", color=WRONG_COLOR, linewidth=1, gid="pareto-isoline")
-        else:
-            ax.axvline(v[0], linestyle=":", color=WRONG_COLOR, linewidth=1, gid="pareto-isoline")
-        lo, hi = values[:, 1].min(), values[:, 1].max()
+        shown = np.vstack([values, *[p[None] for p in points.values()]])
+        xlim = pareto_xlim(shown)
+        xs, ys = pareto_isoline(values, w, xlim)
+        ax.plot(xs, ys, ":", color=WRONG_COLOR, linewidth=1, gid="pareto-isoline")
+        lo, hi = float(shown[:, 1].min()), float(shown[:, 1].max())
         pad = max(hi - lo, 1e-9) * 0.15
         ax.set_ylim(lo - pad, hi + pad)
-        ax.set_xlim(xs[0], xs[1])
-    for label, vec in (points or {}).items():
-        vec = np.asarray(vec, dtype=float)
-        if vec.shape != (2,):
-            raise ValueError(f"points[{label!r}] must be a (2,) value vector, got {vec.shape}")
+        ax.set_xlim(*xlim)
+    for label, vec in points.items():
         ax.scatter(
             [vec[0]],
             [vec[1]],
