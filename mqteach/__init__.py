@@ -26,9 +26,16 @@ _LAZY = {
 }
 
 
+# Submodules with heavy imports (matplotlib, ipywidgets, gymnasium, numba, pymunk):
+# ``mqteach.plotting`` works without importing them at ``import mqteach``.
+_LAZY_MODULES = {"plotting", "widgets", "env", "toy_text", "learner", "experiment", "driftworld"}
+
+
 def __getattr__(name):
     if name in _LAZY:
         return getattr(import_module(_LAZY[name]), name)
+    if name in _LAZY_MODULES:
+        return import_module(f"mqteach.{name}")
     raise AttributeError(f"module 'mqteach' has no attribute {name!r}")
 
 

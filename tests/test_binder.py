@@ -1,0 +1,69 @@
+"""What Binder builds: a fresh virtual environment from exactly binder/'s files, in
+which every notebook runs top to bottom."""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from _nbrun import execute
+
+ROOT = Path(__file__).resolve().parents[1]
+BINDER = ROOT / "binder"
+
+
+def _name(requirement: str) -> str:
+    return re.split(r"[<>=!;\[ ]", requirement.strip(), maxsplit=1)[0].lower()
+
+
+def test_binder_pins_every_runtime_dependency():
+    from importlib.metadata import requires
+
+    deps = [r for r in requires("mqteach") if "extra ==" not in r]
+    lines = [
+        line
+        for line in (BINDER / "requirements.txt").read_text().splitlines()
+        if line.strip() and not line.startswith("#")
+    ]
+    pinned = {_name(line): line for line in lines}
+    for dep in deps:
+        assert _name(dep) in pinned, f"{_name(dep)} is a dependency but binder/ does not pin it"
+    for name, line in pinned.items():
+        assert re.search(r"==\d", line), f"binder pin for {name} is not exact: {line!r}"
+    assert (BINDER / "runtime.txt").read_text().startswith("python-3.")
+    assert os.access(BINDER / "postBuild", os.X_OK)
+
+
+@pytest.fixture(scope="module")
+def binder_env(tmp_path_factory):
+    venv = tmp_path_factory.mktemp("binder") / "venv"
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+    py = venv / "bin" / "python"
+    pip = [str(py), "-m", "pip", "install", "--quiet", "--disable-pip-version-check"]
+    subprocess.run(pip + ["-r", str(BINDER / "requirements.txt")], check=True)
+    env = dict(os.environ, PATH=f"{venv / 'bin'}:{os.environ['PATH']}", VIRTUAL_ENV=str(venv))
+    # postBuild installs in editable mode from the repo; setuptools comes with the venv's pip
+    # on Python 3.11 only, so provide the build backend the way repo2docker's image has it.
+    subprocess.run(pip + ["setuptools>=68", "wheel"], check=True)
+    subprocess.run(["bash", str(BINDER / "postBuild")], cwd=ROOT, env=env, check=True)
+    return py
+
+
+@pytest.mark.slow
+@pytest.mark.xdist_group("binder")
+def test_every_notebook_runs_in_the_binder_environment(binder_env):
+    probe = subprocess.run(
+        [str(binder_env), "-c", "import mqteach, sys; print(mqteach.__file__)"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    assert str(ROOT) in probe.stdout
+    notebooks = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
+    assert notebooks
+    for path in notebooks:
+        execute(path, python=str(binder_env))
