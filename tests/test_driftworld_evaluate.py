@@ -1,0 +1,154 @@
+"""Evaluation over seeds: tidy rows, same seeds same table, summaries computed
+from the rows, the lineup of controllers, and the ``mqteach drift`` command."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import mqteach
+from mqteach.cli import main
+from mqteach.continuous import ContinuousWorld
+from mqteach.driftworld import LearnedPolicy, PlanFollower
+from mqteach.driftworld.evaluate import (
+    KEYS,
+    METRICS,
+    evaluate,
+    format_table,
+    summarise,
+    sweep,
+    to_array,
+)
+from mqteach.driftworld.lineup import Lineup
+
+
+@pytest.fixture(scope="module")
+def world():
+    return ContinuousWorld.from_grid(mqteach.maps.wei_ni_2019())
+
+
+@pytest.fixture(scope="module")
+def controllers(world):
+    sol = mqteach.value_iteration(world.grid.to_mdp(), (0.5, 0.5))
+    straight = np.array([world.start, world.goal])
+    return [
+        LearnedPolicy(sol.Q, (0.5, 0.5), label="optimal"),
+        PlanFollower(straight, label="straight"),
+    ]
+
+
+def nan_equal(a, b):
+    return all(
+        (x == y) or (isinstance(x, float) and math.isnan(x) and math.isnan(y))
+        for x, y in zip(a.values(), b.values(), strict=True)
+    )
+
+
+def test_rows_are_tidy_and_reproducible(world, controllers):
+    rows = evaluate(world, controllers, "double-gyre", 0.8, seeds=3, progress=False)
+    assert len(rows) == 6
+    assert list(rows[0]) == [*KEYS, *METRICS]
+    assert [r["controller"] for r in rows[:2]] == ["optimal", "straight"]
+    assert [r["seed"] for r in rows] == [0, 0, 1, 1, 2, 2]
+    again = evaluate(world, controllers, "double-gyre", 0.8, seeds=[0, 1, 2], progress=False)
+    assert all(nan_equal(a, b) for a, b in zip(rows, again, strict=True))
+    energies = [r["energy"] for r in rows if r["controller"] == "optimal"]
+    assert len(set(energies)) == 3  # different seeds, different water
+
+
+def test_the_straight_line_plan_collides_and_the_policy_does_not(world, controllers):
+    # The straight line from start to goal crosses obstacles: a plan follower that
+    # never replans runs into them; the optimal grid policy steers around.
+    rows = evaluate(world, controllers, "double-gyre", 0.0, seeds=2, progress=False)
+    by = {(r["controller"], r["seed"]): r for r in rows}
+    assert all(by[("straight", s)]["collisions"] >= 1 for s in range(2))
+    assert all(
+        by[("optimal", s)]["collisions"] == 0 and by[("optimal", s)]["success"] for s in range(2)
+    )
+
+
+def test_summaries_are_means_of_the_rows(world, controllers):
+    rows = sweep(world, controllers, "vortex", strengths=[0.0, 1.0], seeds=4, progress=False)
+    assert len(rows) == 16
+    table = summarise(rows)
+    assert [(t["strength"], t["controller"]) for t in table] == [
+        (0.0, "optimal"),
+        (0.0, "straight"),
+        (1.0, "optimal"),
+        (1.0, "straight"),
+    ]
+    for t in table:
+        mine = [
+            r for r in rows if r["strength"] == t["strength"] and r["controller"] == t["controller"]
+        ]
+        assert t["n"] == 4
+        assert t["success_rate"] == pytest.approx(np.mean([r["success"] for r in mine]))
+        assert t["energy"] == pytest.approx(np.mean([r["energy"] for r in mine]))
+        arrived = [r["time_to_goal"] for r in mine if r["success"]]
+        if arrived:
+            assert t["time_to_goal"] == pytest.approx(np.mean(arrived))
+        else:
+            assert math.isnan(t["time_to_goal"])
+    text = format_table(table, columns=["strength", "controller", "success_rate"])
+    lines = text.splitlines()
+    assert len(lines) == 2 + 4 and lines[0].split() == ["strength", "controller", "success_rate"]
+    arr = to_array(rows)
+    assert arr.shape == (16,) and arr["success"].dtype == bool
+    assert arr["energy"].sum() == pytest.approx(sum(r["energy"] for r in rows))
+
+
+def test_bad_evaluation_input(world, controllers):
+    with pytest.raises(ValueError, match="current must be one of"):
+        evaluate(world, controllers, "gulf-stream", 0.5, seeds=1, progress=False)
+    with pytest.raises(ValueError, match="strength must be >= 0"):
+        evaluate(world, controllers, "vortex", -1.0, seeds=1, progress=False)
+    with pytest.raises(ValueError, match="seeds"):
+        evaluate(world, controllers, "vortex", 0.5, seeds=0, progress=False)
+    with pytest.raises(ValueError, match="distinct labels"):
+        evaluate(world, [controllers[0], controllers[0]], "vortex", 0.5, seeds=1, progress=False)
+    with pytest.raises(ValueError, match="include"):
+        Lineup(world, "vortex", include=("A*", "dijkstra"))
+
+
+def test_lineup_trains_for_the_current(world):
+    pytest.importorskip("mqteach.learner")
+    pytest.importorskip("baselines.astar")
+    lineup = Lineup(world, "grid-drift", include=("A*", "softmax", "optimal"), episodes=300)
+    ctrls = lineup(0.3)
+    assert list(ctrls) == ["A*", "softmax", "optimal"]
+    # at 0.3 m/s the grid-drift current's MDP is the map's own (drift probability 0.3)
+    grid = lineup.grid_for(0.3)
+    np.testing.assert_allclose(grid.to_mdp().P, world.grid.to_mdp().P)
+    opt = mqteach.value_iteration(world.grid.to_mdp(), (0.5, 0.5))
+    np.testing.assert_array_equal(ctrls["optimal"].greedy_policy(), opt.policy)
+    assert ctrls["softmax"].Q.shape == (world.grid.n_states, 8, 2)
+    assert lineup(0.3)["softmax"].Q is ctrls["softmax"].Q  # trained once per strength
+
+
+def test_cli_prints_the_table(capsys):
+    code = main(
+        ["drift", "--current", "uniform", "--strength", "0.2", "--seeds", "2",
+         "--controllers", "A*", "optimal", "--no-progress"]
+    )  # fmt: skip
+    assert code == 0
+    out = capsys.readouterr().out
+    assert "uniform current" in out
+    lines = [line.split() for line in out.splitlines()[1:]]
+    assert lines[0][:3] == ["strength", "controller", "n"]
+    assert [ln[1] for ln in lines[2:]] == ["A*", "optimal"]
+    assert all(ln[2] == "2" for ln in lines[2:])
+
+
+def test_cli_rejects_bad_arguments(capsys):
+    for argv in (
+        ["drift", "--current", "gyre"],
+        ["drift", "--strength", "-0.5"],
+        ["drift", "--seeds", "0"],
+    ):
+        with pytest.raises(SystemExit) as err:
+            main(argv)
+        assert err.value.code == 2
+    err = capsys.readouterr().err
+    assert "--strength must be >= 0" in err and "invalid choice: 'gyre'" in err
