@@ -48,7 +48,7 @@ def binder_env(tmp_path_factory):
     env = dict(os.environ, PATH=f"{venv / 'bin'}:{os.environ['PATH']}", VIRTUAL_ENV=str(venv))
     # postBuild installs in editable mode from the repo; setuptools comes with the venv's pip
     # on Python 3.11 only, so provide the build backend the way repo2docker's image has it.
-    subprocess.run(pip + ["setuptools>=68", "wheel"], check=True)
+    subprocess.run(pip + ["setuptools>=77", "wheel"], check=True)
     subprocess.run(["bash", str(BINDER / "postBuild")], cwd=ROOT, env=env, check=True)
     return py
 
