@@ -23,6 +23,7 @@ import numpy as np
 
 from ._checks import _show, check_gamma, check_positive_int, check_weights
 from .momdp import MOMDP
+from .sof import sof
 
 DEFAULT_GAMMA = 0.95
 TIE_TOL = 1e-9
@@ -57,11 +58,6 @@ class Solution:
     def start_value(self, mdp: MOMDP) -> np.ndarray:
         """(m,) the expected vector return from ``mdp``'s start."""
         return mdp.start_distribution @ self.V_vector
-
-
-def scalarise(values: np.ndarray, weights: np.ndarray) -> np.ndarray:
-    """The synthetic objective: ``sum_o w_o values[..., o]``."""
-    return np.asarray(values) @ weights
 
 
 def greedy(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -103,7 +99,7 @@ def value_iteration(
                 "policy can avoid every terminal state forever; use gamma < 1"
             )
     out = mdp.outcomes
-    rw = mdp.R @ w
+    rw = sof(mdp.R, w)  # the synthetic objective of each expected reward
     rw[mdp.terminal] = 0.0
     gp, nxt = gamma * out.prob, out.next_state
     V = np.zeros(mdp.n_states)
@@ -123,7 +119,7 @@ def value_iteration(
     while True:
         V_vec = policy_evaluation(mdp, policy, gamma)
         Q = q_from_values(mdp, V_vec, gamma)
-        q = Q @ w
+        q = sof(Q, w)
         best, ties = greedy(q)
         # Keep the current action wherever it is still optimal (no cycling on ties).
         stuck = ties[np.arange(mdp.n_states), policy]
@@ -132,7 +128,7 @@ def value_iteration(
         policy = np.where(stuck, policy, best)
         improvements += 1
     policy = best  # the lowest-numbered optimal action: the documented tie-break
-    return Solution(w, gamma, V_vec @ w, V_vec, Q, policy, ties, sweeps, improvements)
+    return Solution(w, gamma, sof(V_vec, w), V_vec, Q, policy, ties, sweeps, improvements)
 
 
 def policy_evaluation(mdp: MOMDP, policy, gamma: float = DEFAULT_GAMMA) -> np.ndarray:
