@@ -1,0 +1,164 @@
+"""What the widgets share: debounced updates, a figure shown as a PNG, messages.
+
+Why an ``ipywidgets.Image`` fed by matplotlib's Agg canvas (not an Output widget
+with the inline backend, not ipympl): the kernel renders the PNG itself, so the
+same code works unchanged in JupyterLab, Voila and a plain Python test (which
+reads the bytes); one redraw is one message, without the flicker of clearing an
+Output; no pyplot state is touched; and no front-end extension is needed
+(ipympl must match an extension installed in Lab and in Voila). Clicks on cells
+come from buttons (the map editor), not from the canvas.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import html
+import io
+
+import numpy as np
+
+
+class Debouncer:
+    """Run ``fn`` once after a burst of requests.
+
+    In a running event loop (a Jupyter kernel) a request schedules ``fn``
+    ``delay`` seconds later and each new request pushes that back, but never
+    beyond ``max_wait`` after the first pending one (so a long drag still
+    redraws). Requests that arrive while ``fn`` runs (queued slider messages)
+    only set the pending flag: one run follows, with the latest values, so
+    stale work never piles up. Without a running loop (plain Python, tests)
+    ``fn`` runs at once. :meth:`flush` runs a pending request now.
+    """
+
+    def __init__(self, fn, delay: float = 0.02, max_wait: float = 0.25):
+        self.fn = fn
+        self.delay = float(delay)
+        self.max_wait = float(max_wait)
+        self.pending = False
+        self.runs = 0
+        self._handle = None
+        self._first = 0.0
+        self._running = False
+
+    def request(self) -> None:
+        first = not self.pending
+        self.pending = True
+        loop = _running_loop() if self.delay > 0 else None
+        if loop is None:
+            if not self._running:
+                self.flush()
+            return
+        now = loop.time()
+        if first:
+            self._first = now
+        if self._handle is not None:
+            self._handle.cancel()
+        self._handle = loop.call_at(min(now + self.delay, self._first + self.max_wait), self.flush)
+
+    def flush(self) -> bool:
+        """Run ``fn`` if a request is pending; return whether it ran."""
+        if self._handle is not None:
+            self._handle.cancel()
+            self._handle = None
+        if not self.pending or self._running:
+            return False
+        self.pending = False
+        self._running = True
+        try:
+            self.fn()
+        finally:
+            self._running = False
+            self.runs += 1
+        if self.pending:  # a request arrived while fn ran (it changed a control)
+            self.request()
+        return True
+
+
+def _running_loop():
+    try:
+        return asyncio.get_running_loop()
+    except RuntimeError:
+        return None
+
+
+class FigureImage:
+    """A matplotlib Figure rendered by Agg into an ``ipywidgets.Image``.
+
+    :meth:`render` draws everything; :meth:`freeze` then stores the picture
+    without the artists marked dynamic, and :meth:`blit` redraws only those on
+    top of it (the tick labels, the costly part, are drawn once).
+    """
+
+    def __init__(self, figsize, dpi: int = 80):
+        import ipywidgets as widgets
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+
+        self.figure = Figure(figsize=figsize, dpi=dpi, layout="constrained")
+        self.canvas = FigureCanvasAgg(self.figure)
+        self.widget = widgets.Image(format="png")
+        self.widget.add_class("mqteach-plot")
+        self.renders = 0
+        self._dynamic = []
+        self._background = None
+
+    def layout_once(self) -> None:
+        """Lay the axes out (constrained layout) once, then keep them in place:
+        later draws skip the layout solver and the plot does not jump. Titles
+        and labels should hold representative text by then."""
+        self.canvas.draw()
+        self.figure.set_layout_engine("none")
+
+    def render(self) -> None:
+        self.canvas.draw()
+        self._publish()
+
+    def freeze(self, dynamic) -> None:
+        """Keep the current picture minus ``dynamic`` artists as the background."""
+        self._dynamic = list(dynamic)
+        for a in self._dynamic:
+            a.set_animated(True)
+        self.canvas.draw()
+        self._background = self.canvas.copy_from_bbox(self.figure.bbox)
+        self.blit()
+
+    def blit(self) -> None:
+        if self._background is None:
+            self.render()
+            return
+        self.canvas.restore_region(self._background)
+        for a in self._dynamic:
+            self.figure.draw_artist(a)
+        self._publish()
+
+    def png(self) -> bytes:
+        from PIL import Image
+
+        rgba = np.asarray(self.canvas.buffer_rgba())
+        out = io.BytesIO()
+        # Fast compression: the picture travels to the browser once and is replaced soon.
+        Image.fromarray(rgba[..., :3]).save(out, format="png", compress_level=1)
+        return out.getvalue()
+
+    def _publish(self) -> None:
+        self.widget.value = self.png()
+        self.renders += 1
+
+
+def find(ax, gid: str):
+    """The artist of ``ax`` with this gid (see :mod:`mqteach.plotting`)."""
+    for a in ax.get_children():
+        if a.get_gid() == gid:
+            return a
+    raise LookupError(f"no artist with gid {gid!r} on these axes")
+
+
+def message_html(text: str, level: str = "info") -> str:
+    """An HTML message: info (grey), warning (amber) or error (red)."""
+    color = {"info": "#555", "warning": "#9a6700", "error": "#b00020"}[level]
+    return f'<span style="color:{color}">{html.escape(text)}</span>' if text else ""
+
+
+def number_html(name: str, value: float, fmt: str = ".4f") -> str:
+    """``name = value`` with the number in its own element (tests read it)."""
+    return f"{html.escape(name)} = <b><span class='mqteach-number'>{value:{fmt}}</span></b>"
