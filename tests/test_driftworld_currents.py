@@ -49,7 +49,7 @@ def test_double_gyre_matches_shadden_formula(world):
     f, dfdx = a * xs**2 + b * xs, 2 * a * xs + b
     u = -math.pi * GYRE_A * math.sin(math.pi * f) * math.cos(math.pi * ys)
     v = math.pi * GYRE_A * math.cos(math.pi * f) * math.sin(math.pi * ys) * dfdx
-    scale = 1.0 / (math.pi * GYRE_A * max(world.width / 2, world.height))
+    scale = 1.0 / (math.pi * GYRE_A * max(world.width / 2, world.height * (1 + 2 * GYRE_EPS)))
     got = cur.velocity(x, y, t)
     assert got == pytest.approx((scale * world.width / 2 * u, -scale * world.height * v), rel=1e-12)
 
@@ -76,11 +76,13 @@ def test_double_gyre_walls_are_no_flux_and_divergence_free(world):
         assert np.abs(div).max() < 1e-6
 
 
-def test_steady_double_gyre_peak_speed_is_the_strength(world):
-    cur = make_current("double-gyre", world, 0.8, seed=0, gust=0.0, eps=0.0)
-    X, Y = np.meshgrid(np.linspace(0, 20, 401), np.linspace(0, 20, 401))
-    U, V = cur.field(X, Y, 0.0)
-    assert np.hypot(U, V).max() == pytest.approx(0.8, rel=1e-9)
+def test_double_gyre_peak_speed_over_space_and_time_is_the_strength(world):
+    X, Y = np.meshgrid(np.linspace(0, 20, 201), np.linspace(0, 20, 201))
+    for eps in (0.0, GYRE_EPS):
+        cur = make_current("double-gyre", world, 0.8, seed=0, gust=0.0, eps=eps)
+        peak = max(np.hypot(*cur.field(X, Y, t)).max() for t in np.linspace(0, cur.period, 97))
+        assert peak == pytest.approx(0.8, rel=1e-3)
+        assert peak <= 0.8 * (1 + 1e-12)
 
 
 def test_double_gyre_varies_in_time_and_phase_with_seed(world):

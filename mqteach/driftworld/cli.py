@@ -27,6 +27,7 @@ COLUMNS = (
     "contact_time",
     "unsafe_time",
     "unsafe_exposure",
+    "danger_exposure",
     "path_length",
     "time_to_goal",
     "energy",

@@ -24,9 +24,9 @@ Fields (``make_current(name, world, strength, seed=...)``):
       u = -d psi / dy,  v = d psi / dx,
 
   on [0, 2] x [0, 1] with A = 0.1, eps = 0.25, omega = 2 pi / 10 (their values),
-  stretched onto the world (its y up, ours south) and scaled so that the steady
-  gyre's peak speed is ``strength``; one nondimensional period lasts ``period``
-  seconds and the phase at t = 0 is drawn from the seed.
+  stretched onto the world (its y up, ours south) and scaled so that its peak
+  speed over space and time is ``strength``; one period lasts ``period`` seconds
+  and the phase at t = 0 is drawn from the seed.
 * ``"grid-drift"``: the grid's own current made continuous: in each cell the water
   flows along the cell's drift (drow, dcol) at ``strength`` m/s per cell of drift
   (the northward band of :func:`mqteach.maps.wei_ni_2019`).
@@ -206,8 +206,12 @@ class DoubleGyre(Current):
         self.phase = float(self._phase_rng.uniform(0.0, 2 * math.pi))
         self._lx = world.width / 2.0  # metres per nondimensional x unit
         self._ly = world.height  # metres per nondimensional y unit
-        # The steady gyre's peak speed is pi A max(lx, ly) (in m per nondimensional time).
-        self._scale = self.strength / (math.pi * GYRE_A * max(self._lx, self._ly))
+        # Peak speed over space and time: with |df/dx| <= 1 + 2 eps,
+        # |u|^2 lx^2 + |v|^2 ly^2 <= (pi A)^2 max(lx, ly (1 + 2 eps))^2, attained at
+        # y = 1/2 on the west wall (or mid-way along a wall when lx is the larger).
+        self._scale = self.strength / (
+            math.pi * GYRE_A * max(self._lx, self._ly * (1 + 2 * self.eps))
+        )
 
     def _base(self, x, y, t, xp):
         xs = x / self._lx

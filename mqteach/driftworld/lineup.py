@@ -39,7 +39,8 @@ class Lineup:
             (and OMPL's).
         robot: the Robot (its top speed sets the grid drift's probability).
         replan_every: s, the replanning period.
-        ompl_planner, ompl_iterations: the OMPL planner and its iteration budget.
+        ompl_planner, ompl_iterations: the OMPL planner and its iteration budget
+            (None: the planner's default budget).
     """
 
     def __init__(
@@ -53,7 +54,7 @@ class Lineup:
         robot: Robot | None = None,
         replan_every: float = 2.0,
         ompl_planner: str = "RRTstar",
-        ompl_iterations: int = 3000,
+        ompl_iterations: int | None = None,
     ):
         allowed = (*STATIC, *LEARNED, "optimal")
         include = tuple(include)

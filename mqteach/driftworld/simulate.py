@@ -12,6 +12,10 @@ Metrics (one episode):
     contact_time: s, time spent touching an obstacle or the border.
     unsafe_time: s, time with the robot's centre inside an unsafe cell.
     unsafe_exposure: level s, the same integral weighted by the cell's danger level.
+    danger_exposure: s, the integral of the continuous safety penalty
+        :meth:`~mqteach.continuous.ContinuousWorld.danger` (the grid's penalty, which
+        reaches ``danger_radius`` beyond the unsafe cells), sampled on a raster of
+        ``DANGER_RASTER`` points per cell.
     path_length: m, distance travelled.
     energy: N s, the integral of |F| dt.
     final_distance: m, from the robot to the goal at the end.
@@ -21,6 +25,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -30,6 +35,7 @@ from .robot import Robot
 DT = 0.05  # s, the control and physics step (20 Hz)
 TIME_LIMIT = 90.0  # s
 START_JITTER = 0.1  # cells: the start is drawn uniformly in a disc of this radius
+DANGER_RASTER = 10  # raster points per cell (per axis) of the danger lookup
 
 METRICS = (
     "success",
@@ -38,6 +44,7 @@ METRICS = (
     "contact_time",
     "unsafe_time",
     "unsafe_exposure",
+    "danger_exposure",
     "path_length",
     "energy",
     "final_distance",
@@ -53,6 +60,7 @@ class Episode:
         times: (n,) s, the time of each recorded state (0 first).
         positions: (n, 2) m, the robot's centre (x, y).
         thrusts: (n - 1, 2) N, the thrust applied in each step.
+        collision_counts: (n,) collisions so far at each recorded state.
         metrics: dict of :data:`METRICS`.
     """
 
@@ -60,7 +68,21 @@ class Episode:
     times: np.ndarray
     positions: np.ndarray
     thrusts: np.ndarray
+    collision_counts: np.ndarray
     metrics: dict
+
+
+@lru_cache(maxsize=8)
+def danger_raster(world) -> list:
+    """The world's danger at the centres of a raster of ``DANGER_RASTER`` points per
+    cell, as nested lists (row-major in y), for a fast lookup in the step loop."""
+    n = DANGER_RASTER
+    h = world.cell_size / n
+    H, W = world.grid.shape
+    ys = (np.arange(H * n) + 0.5) * h
+    xs = (np.arange(W * n) + 0.5) * h
+    X, Y = np.meshgrid(xs, ys)
+    return world.danger(X, Y).tolist()
 
 
 def episode_rngs(seed):
@@ -114,15 +136,19 @@ def simulate(
     controller.reset(world, robot, ctrl_rng)
 
     body, space = phys.body, phys.space
-    level = world.grid.danger.tolist()
     H, W = world.grid.shape
+    level = world.grid.danger.tolist()
+    danger = danger_raster(world)
+    n_r = DANGER_RASTER
+    ry, rx = H * n_r - 1, W * n_r - 1
     cs = world.cell_size
     gx, gy = world.goal
     goal_r = world.goal_radius
     c_drag = robot.drag
     n_steps = int(round(time_limit / dt))
-    xs, ys, fxs, fys = [start[0]], [start[1]], [], []
-    energy = length = unsafe = exposure = contact = 0.0
+    xs, ys, fxs, fys, hits = [start[0]], [start[1]], [], [], [0]
+    energy = length = unsafe = exposure = contact = near = 0.0
+    rs = n_r / cs
     success = False
     x, y = start
     steps = 0
@@ -142,11 +168,13 @@ def simulate(
         ys.append(y)
         fxs.append(fx)
         fys.append(fy)
+        hits.append(phys.contacts["collisions"])
         energy += math.hypot(fx, fy) * dt
         lv = level[min(max(int(y // cs), 0), H - 1)][min(max(int(x // cs), 0), W - 1)]
         if lv:
             unsafe += dt
             exposure += lv * dt
+        near += danger[min(max(int(y * rs), 0), ry)][min(max(int(x * rs), 0), rx)] * dt
         if phys.touching:
             contact += dt
         if math.hypot(x - gx, y - gy) <= goal_r:
@@ -159,6 +187,7 @@ def simulate(
         "contact_time": contact,
         "unsafe_time": unsafe,
         "unsafe_exposure": exposure,
+        "danger_exposure": near,
         "path_length": length,
         "energy": energy,
         "final_distance": math.hypot(x - gx, y - gy),
@@ -168,5 +197,6 @@ def simulate(
         times=np.arange(steps + 1) * dt,
         positions=np.column_stack([xs, ys]),
         thrusts=np.column_stack([fxs, fys]) if fxs else np.zeros((0, 2)),
+        collision_counts=np.array(hits, dtype=np.int64),
         metrics=metrics,
     )

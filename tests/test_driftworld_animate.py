@@ -1,0 +1,94 @@
+"""Pictures: the side-by-side animation shows the simulated episodes frame by
+frame, writes a GIF, and the static figures draw what they say."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import mqteach
+from mqteach.continuous import ContinuousWorld
+from mqteach.driftworld import LearnedPolicy, PlanFollower, make_current
+from mqteach.driftworld.animate import animate_episodes, save_gif, side_by_side
+from mqteach.driftworld.evaluate import evaluate, summarise
+from mqteach.driftworld.figures import plot_current, plot_episodes, plot_sweep
+
+pytest.importorskip("matplotlib")
+
+
+@pytest.fixture(scope="module")
+def setup():
+    world = ContinuousWorld.from_grid(mqteach.maps.wei_ni_2019())
+    sol = mqteach.value_iteration(world.grid.to_mdp(), (0.5, 0.5))
+    ctrls = [
+        PlanFollower(np.array([world.start, (10.5, 0.5), world.goal]), label="A*"),
+        LearnedPolicy(sol.Q, (0.5, 0.5), label="optimal"),
+    ]
+    water = make_current("double-gyre", world, 0.6, seed=2)
+    return world, water, ctrls
+
+
+def test_animation_frames_follow_the_episodes(setup):
+    world, water, ctrls = setup
+    anim = side_by_side(world, water, ctrls, seed=2, stride=25, time_limit=20.0)
+    eps = anim.episodes
+    assert [e.label for e in eps] == ["A*", "optimal"]
+    n = max(len(e.times) for e in eps)
+    assert anim.frame_steps[0] == 0 and anim.frame_steps[-1] == n - 1
+    assert np.all(np.diff(anim.frame_steps) <= 25)
+    robots = anim.artists["robots"]
+    for step in (anim.frame_steps[3], n - 1):
+        anim._func(step)
+        for robot, ep in zip(robots, eps, strict=True):
+            k = min(step, len(ep.times) - 1)
+            assert robot.center == pytest.approx(tuple(ep.positions[k]))
+        assert f"t = {eps[0].times[min(step, len(eps[0].times) - 1)]:4.1f} s" in (
+            anim.artists["titles"][0].get_text()
+        )
+    # the arrows show the current at the frame's time (the last frame here)
+    from mqteach.driftworld.figures import current_grid
+
+    X, Y = current_grid(world, 2.0)
+    t_last = (n - 1) * 0.05
+    q = anim.artists["arrows"][0]
+    np.testing.assert_allclose(q.U, water.field(X, Y, t_last)[0].ravel())
+    assert not np.allclose(q.U, water.field(X, Y, 0.0)[0].ravel())
+    anim._draw_was_started = True  # not saved on purpose: no "deleted without rendering"
+
+
+def test_max_frames_and_gif(setup, tmp_path):
+    world, water, ctrls = setup
+    anim = side_by_side(world, water, ctrls, seed=2, max_frames=6, time_limit=10.0, dpi=40)
+    assert 2 <= len(anim.frame_steps) <= 6
+    path = save_gif(anim, tmp_path / "drift.gif", fps=5)
+    from PIL import Image
+
+    with Image.open(path) as im:
+        assert im.format == "GIF" and im.n_frames == len(anim.frame_steps)
+    with pytest.raises(ValueError, match="episodes"):
+        animate_episodes(world, water, [])
+
+
+def test_static_figures(setup):
+    world, water, ctrls = setup
+    fig = plot_current(water, kind="streamlines", t=3.0)
+    assert any(a.get_gid() == "current" for a in fig.axes[0].collections)
+    fig = plot_current(water)
+    assert any(a.get_gid() == "current" for a in fig.axes[0].collections)
+    with pytest.raises(ValueError, match="kind"):
+        plot_current(water, kind="contours")
+    rows = evaluate(world, ctrls, "double-gyre", 0.6, seeds=2, progress=False, time_limit=20.0)
+    rows += evaluate(world, ctrls, "double-gyre", 1.2, seeds=2, progress=False, time_limit=20.0)
+    table = summarise(rows)
+    fig = plot_sweep(table)
+    assert len(fig.axes) == 3
+    line = next(ln for ln in fig.axes[0].lines if ln.get_gid() == "sweep:optimal")
+    mine = [t["success_rate"] for t in table if t["controller"] == "optimal"]
+    np.testing.assert_allclose(line.get_ydata(), mine)
+    np.testing.assert_allclose(line.get_xdata(), [0.6, 1.2])
+    with pytest.raises(ValueError, match="metrics"):
+        plot_sweep(table, metrics=("speed",))
+    from mqteach.driftworld.simulate import simulate
+
+    fig = plot_episodes(world, [simulate(world, water, c, seed=0, time_limit=5.0) for c in ctrls])
+    assert {ln.get_gid() for ln in fig.axes[0].lines} >= {"trace:A*", "trace:optimal"}
