@@ -2,10 +2,11 @@
 
 :func:`train_loop` is plain Python over numpy arrays, written scalar by scalar so that
 numba can compile it unchanged (``numba.njit(cache=True)``). Where numba is missing,
-or ``MQTEACH_NO_NUMBA=1`` is set, the very same function runs uncompiled (about a
-hundred times slower, same numbers). Why numba: the loop stays readable Python, the
-compiled code runs near C speed (tens of millions of steps per second would need C
-otherwise), and the source stays a single one for both paths.
+or ``MQTEACH_NO_NUMBA=1`` is set, the very same function runs uncompiled: about two
+hundred times slower (here 36k against 7.5M steps/s), same numbers. Why numba: the
+loop stays readable Python with a single source for both paths, and the compiled
+loop runs within a few times of a C loop (about 30M steps/s on this machine), fast
+enough to retrain live under a slider.
 
 Random numbers. One numpy Generator is the only source of randomness: the learner
 draws one 64-bit key from it per run, and the loop expands that key with SplitMix64

@@ -14,10 +14,11 @@ the vector TD update of :mod:`mqteach.td` to all m objectives. It accepts
 
 Defaults: weights (0.5, 0.5); alpha = 0.5 (0.1 learns too slowly for 1000 episodes
 on the default map: optimistic zero values take many visits to wear off); gamma =
-:data:`mqteach.dp.DEFAULT_GAMMA` (0.95); Q initialised to 0 (optimistic: every real return is negative, so untried
-actions look best), episodes cut after ``max_steps`` = 1000 steps (the step limit
-of :class:`~mqteach.env.DriftGridEnv`; a cut episode bootstraps its last step, it
-does not end in a terminal state). Strategy defaults: :mod:`mqteach.strategies`.
+:data:`mqteach.dp.DEFAULT_GAMMA` (0.95); Q initialised to 0 (optimistic: every real
+return is negative, so untried actions look best); episodes cut after ``max_steps`` =
+1000 steps (the step limit of :class:`~mqteach.env.DriftGridEnv`; a cut episode
+bootstraps its last step, it does not end in a terminal state). Strategy defaults:
+:mod:`mqteach.strategies`.
 """
 
 from __future__ import annotations
