@@ -7,6 +7,7 @@ from mqteach import MOMDP, Outcomes, maps, policy_evaluation, value_iteration
 from mqteach.experiment import expected_steps
 from mqteach.learner import DEFAULT_MAX_STEPS, train
 from mqteach.schedules import ExponentialDecay
+from mqteach.selection import epsilon_greedy_probs, softmax_probs
 from mqteach.strategies import DEFAULT_ADAPTIVE_EPSILON, DEFAULT_TAU, EpsilonGreedy, Softmax
 
 
@@ -166,3 +167,61 @@ def test_bad_arguments(wei_ni):
         Softmax(ExponentialDecay(1.0, 0.0, 0.5))
     with pytest.raises(ValueError, match="epsilon"):
         EpsilonGreedy(2.0)
+
+
+def one_step_mdp(prob, rewards) -> MOMDP:
+    """State 0 -> one of K terminal states: action a enters state 1 + k with prob[a][k]
+    and vector reward rewards[a][k]. Every episode is one step; its return names it."""
+    prob, rewards = np.asarray(prob, float), np.asarray(rewards, float)
+    (A, K), m = prob.shape, rewards.shape[-1]
+    S = 1 + K
+    P = np.zeros((S, A, S))
+    P[0, :, 1:] = prob
+    P[np.arange(1, S), :, np.arange(1, S)] = 1.0  # terminal rows: ignored, but valid
+    ns = np.zeros((S, A, K), dtype=np.int64)
+    ns[0] = np.arange(1, S)
+    ns[1:] = np.arange(1, S)[:, None, None]
+    p = np.zeros((S, A, K))
+    p[0] = prob
+    p[1:, :, 0] = 1.0
+    rew = np.zeros((S, A, K, m))
+    rew[0] = rewards
+    R = np.einsum("sak,sakm->sam", p, rew)
+    out = Outcomes(ns, p, rew, np.zeros((S, A, K), dtype=bool))
+    return MOMDP(P, R, np.r_[False, np.ones(K, dtype=bool)], 0, outcomes=out)
+
+
+@pytest.mark.parametrize("numba", [True, False])
+def test_outcomes_are_sampled_with_their_probabilities(numba, monkeypatch):
+    if not numba:
+        monkeypatch.setenv("MQTEACH_NO_NUMBA", "1")
+    probs = [0.2, 0.3, 0.5]
+    mdp = one_step_mdp([probs], [[[1.0, 0.0], [2.0, 0.0], [3.0, 0.0]]])
+    n = 4000 if numba else 1500
+    r = train(mdp, weights=(1, 0), strategy="greedy", episodes=n, seed=0)
+    freq = np.bincount(r.returns[:, 0].astype(int) - 1, minlength=3) / n
+    p = np.array(probs)
+    assert np.all(np.abs(freq - p) <= 5 * np.sqrt(p * (1 - p) / n))
+
+
+@pytest.mark.parametrize(
+    "strategy, probs",
+    [
+        (Softmax(0.5), lambda q: softmax_probs(q, (1, 0), 0.5)),
+        (EpsilonGreedy(0.3), lambda q: epsilon_greedy_probs(q, (1, 0), 0.3)),
+    ],
+)
+def test_compiled_selection_follows_the_pure_rules(strategy, probs):
+    # A bandit: action a ends the episode with reward r_a. With alpha = 1, Q(a) = r_a
+    # after a's first try, so the action frequencies are the rule's probabilities at Q.
+    r_a = np.array([-1.0, -0.5, -0.8, -0.2])
+    mdp = one_step_mdp(np.ones((4, 1)), r_a[:, None, None] * np.array([1.0, 0.0]))
+    n = 20_000
+    res = train(mdp, weights=(1, 0), strategy=strategy, episodes=n, alpha=1.0, seed=1)
+    np.testing.assert_allclose(res.Q[0, :, 0], r_a)
+    chosen = np.rint(res.returns[:, 0] * 10).astype(int)  # -10, -5, -8, -2
+    codes = np.rint(r_a * 10).astype(int)
+    tail = chosen[1000:]  # once every action has been tried
+    freq = np.array([(tail == c).mean() for c in codes])
+    p = probs(res.Q[0])
+    assert np.all(np.abs(freq - p) <= 5 * np.sqrt(p * (1 - p) / len(tail)))
