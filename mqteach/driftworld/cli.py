@@ -88,6 +88,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--time-limit", type=float, default=90.0, help="seconds per episode")
     parser.add_argument("--csv", metavar="PATH", help="also write one row per episode to PATH")
+    parser.add_argument(
+        "--figure", metavar="PATH", help="also save the sweep figure (metrics against strength)"
+    )
+    parser.add_argument(
+        "--gif",
+        metavar="PATH",
+        help="also save a side-by-side GIF of the first and last controllers at the "
+        "largest strength, seed 0",
+    )
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
 
@@ -126,6 +135,27 @@ def run(args) -> int:
         f"weights {tuple(args.weights)}, robot top speed 1 m/s, time limit {args.time_limit:g} s"
     )
     print(format_table(summarise(rows), columns=COLUMNS))
+    if args.figure:
+        from .figures import plot_sweep
+
+        fig = plot_sweep(
+            summarise(rows),
+            metrics=("success_rate", "collisions", "danger_exposure"),
+            title=f"{args.current} current, {args.seeds} seeds per point (robot top speed 1 m/s)",
+        )
+        fig.savefig(args.figure, dpi=110)
+    if args.gif:
+        from .animate import save_gif, side_by_side
+        from .currents import make_current
+
+        strength = max(args.strength)
+        ctrls = lineup(strength)
+        pair = [ctrls[args.controllers[0]], ctrls[args.controllers[-1]]]
+        water = make_current(args.current, world, strength, seed=0)
+        anim = side_by_side(
+            world, water, pair, seed=0, max_frames=90, time_limit=args.time_limit, dpi=60
+        )
+        save_gif(anim, args.gif, fps=12)
     if args.csv:
         with open(args.csv, "w", newline="") as fh:
             writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
