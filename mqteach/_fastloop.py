@@ -63,17 +63,23 @@ def uniform(key):
 
 
 @_jitable
-def greedy_action(Q, s, w, v, key):
-    """argmax_a SOF(Q[s, a]) with uniform random tie-breaking; ``v`` is scratch (A,)."""
-    A, m = Q.shape[1], Q.shape[2]
-    best = -np.inf
-    n_best = 0
+def sof_of(Q, s, a, w):
+    """SOF(Q(s, a)) = sum_o w_o Q_o(s, a)."""
+    x = 0.0
+    for o in range(Q.shape[2]):
+        x += w[o] * Q[s, a, o]
+    return x
+
+
+@_jitable
+def greedy_action(V, s, key):
+    """argmax_a V[s, a] with uniform random tie-breaking (V holds SOF(Q), (S, A))."""
+    A = V.shape[1]
+    best = V[s, 0]
+    n_best = 1
     first = 0
-    for a in range(A):
-        x = 0.0
-        for o in range(m):
-            x += w[o] * Q[s, a, o]
-        v[a] = x
+    for a in range(1, A):
+        x = V[s, a]
         if x > best:
             best, n_best, first = x, 1, a
         elif x == best:
@@ -82,7 +88,7 @@ def greedy_action(Q, s, w, v, key):
         return first
     j = int(uniform(key) * n_best)
     for a in range(A):
-        if v[a] == best:
+        if V[s, a] == best:
             if j == 0:
                 return a
             j -= 1
@@ -90,41 +96,41 @@ def greedy_action(Q, s, w, v, key):
 
 
 @_jitable
-def select_action(Q, s, w, kind, param, v, key):
-    """One action of the behaviour policy in state s; -1 if roulette meets negative fitness."""
-    A, m = Q.shape[1], Q.shape[2]
+def select_action(V, s, kind, param, p, key):
+    """One action of the behaviour policy in state s; -1 if roulette meets negative fitness.
+
+    ``V`` (S, A) holds SOF(Q); ``p`` (A,) is scratch for the wheel's weights.
+    """
+    A = V.shape[1]
     if kind == EPSILON_GREEDY:
         if uniform(key) < param:
             return min(int(uniform(key) * A), A - 1)
-        return greedy_action(Q, s, w, v, key)
+        return greedy_action(V, s, key)
     if kind == GREEDY:
-        return greedy_action(Q, s, w, v, key)
+        return greedy_action(V, s, key)
     # The wheel: p(a) proportional to a weight g(a); spin u in [0, total).
-    best = -np.inf
-    for a in range(A):
-        x = 0.0
-        for o in range(m):
-            x += w[o] * Q[s, a, o]
-        v[a] = x
-        if x > best:
-            best = x
     total = 0.0
     if kind == SOFTMAX:
+        best = V[s, 0]
+        for a in range(1, A):
+            if V[s, a] > best:
+                best = V[s, a]
         for a in range(A):
             # exp((v - max v) / tau): every exponent <= 0, the best gets exactly 1.
-            v[a] = np.exp((v[a] - best) / param)
-            total += v[a]
+            p[a] = np.exp((V[s, a] - best) / param)
+            total += p[a]
     else:  # ROULETTE: fitness-proportionate, defined only for fitness >= 0
         for a in range(A):
-            if v[a] < 0.0:
+            if V[s, a] < 0.0:
                 return -1
-            total += v[a]
+            p[a] = V[s, a]
+            total += p[a]
         if total == 0.0:
             return min(int(uniform(key) * A), A - 1)
     u = uniform(key) * total
     acc = 0.0
     for a in range(A):
-        acc += v[a]
+        acc += p[a]
         if u < acc:
             return a
     return A - 1  # rounding at the wheel's end
@@ -157,10 +163,14 @@ def train_loop(
     the state where the roulette rule met a negative fitness (training stops there;
     the episodes after it are left at zero).
     """
-    A, m = Q.shape[1], Q.shape[2]
+    S, A, m = Q.shape[0], Q.shape[1], Q.shape[2]
     K = next_state.shape[2]
-    S = Q.shape[0]
-    v = np.empty(A)
+    p = np.empty(A)
+    # V[s, a] = SOF(Q(s, a)), kept in step with Q: every choice reads V.
+    V = np.empty((S, A))
+    for s in range(S):
+        for a in range(A):
+            V[s, a] = sof_of(Q, s, a, w)
     for ep in range(explore.shape[0]):
         param = explore[ep]
         s = start_state
@@ -171,7 +181,7 @@ def train_loop(
                 s += 1
         t = 0
         while t < max_steps:
-            a = select_action(Q, s, w, kind, param, v, key)
+            a = select_action(V, s, kind, param, p, key)
             if a < 0:
                 return s
             # Sample the outcome k of (s, a): first k with cumulative > u.
@@ -186,10 +196,11 @@ def train_loop(
                 for o in range(m):
                     Q[s, a, o] += alpha * (reward[s, a, k, o] - Q[s, a, o])
             else:
-                a_star = greedy_action(Q, s2, w, v, key)
+                a_star = greedy_action(V, s2, key)
                 for o in range(m):
                     target = reward[s, a, k, o] + gamma * Q[s2, a_star, o]
                     Q[s, a, o] += alpha * (target - Q[s, a, o])
+            V[s, a] = sof_of(Q, s, a, w)
             for o in range(m):
                 returns_out[ep, o] += reward[s, a, k, o]
             if collision[s, a, k]:
