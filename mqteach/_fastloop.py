@@ -3,7 +3,7 @@
 :func:`train_loop` is plain Python over numpy arrays, written scalar by scalar so that
 numba can compile it unchanged (``numba.njit(cache=True)``). Where numba is missing,
 or ``MQTEACH_NO_NUMBA=1`` is set, the very same function runs uncompiled: about two
-hundred times slower (here 36k against 7.5M steps/s), same numbers. Why numba: the
+hundred times slower (here 54k against 9.6M steps/s), same numbers. Why numba: the
 loop stays readable Python with a single source for both paths, and the compiled
 loop runs within a few times of a C loop (about 30M steps/s on this machine), fast
 enough to retrain live under a slider.
