@@ -45,7 +45,7 @@ STRATEGY_COLORS = {
 }
 # Labels that name no strategy get one of these, chosen from the label's checksum
 # so that a label keeps its colour across figures and sessions.
-_EXTRA_COLORS = ("#bcbd22", "#7f7f7f", "#aec7e8", "#98df8a", "#ff9896", "#c5b0d5", "#c49c94")
+_EXTRA_COLORS = ("#bcbd22", "#7f7f7f", "#008080", "#800000", "#000075", "#f032e6", "#808000")
 START_COLOR = "#2ca02c"
 GOAL_COLOR = "#d4a017"
 OBSTACLE_COLOR = "#222222"
@@ -65,6 +65,26 @@ def color_of(label: str) -> str:
     if matches:
         return STRATEGY_COLORS[max(matches, key=len)]
     return _EXTRA_COLORS[zlib.crc32(str(label).encode()) % len(_EXTRA_COLORS)]
+
+
+def colors_for(labels) -> dict[str, str]:
+    """:func:`color_of` for several labels at once, with the labels that name no
+    strategy kept apart: one that would share another's colour gets the next free
+    extra colour (in the order given)."""
+    out: dict[str, str] = {}
+    used = set()
+    for label in labels:
+        color = color_of(label)
+        if color in _EXTRA_COLORS and color in used:
+            free = [c for c in _EXTRA_COLORS if c not in used]
+            if free:
+                start = _EXTRA_COLORS.index(color)
+                color = min(
+                    free, key=lambda c: (_EXTRA_COLORS.index(c) - start) % len(_EXTRA_COLORS)
+                )
+        out[label] = color
+        used.add(color)
+    return out
 
 
 # --------------------------------------------------------------------------- helpers
@@ -250,8 +270,9 @@ def plot_paths(grid: GridWorld, paths: Mapping, ax=None, cell_size: float = 1.0)
     if not _has_map(ax):
         plot_map(grid, ax=ax)
     n = max(len(paths), 1)
+    colors = colors_for(paths)
     for i, (label, path) in enumerate(paths.items()):
-        color = color_of(label)
+        color = colors[label]
         xy = path_xy(grid, path, cell_size) if getattr(path, "solved", True) else np.empty((0, 2))
         if len(xy) == 0:
             reason = getattr(path, "reason", "")
@@ -470,13 +491,14 @@ def plot_learning_curves(
     ):
         raise ValueError(f"last must be a positive number of episodes or None, got {last!r}")
     fig, ax = _figure_and_axes(ax, figsize=(6.0, 3.5))
+    colors = colors_for(curves)
     for label, runs in curves.items():
         mean, lo, hi = curve_band(runs, band)
         episodes = np.arange(1, len(mean) + 1)
         if last is not None:
             keep = slice(max(len(mean) - last, 0), None)
             episodes, mean, lo, hi = episodes[keep], mean[keep], lo[keep], hi[keep]
-        color = color_of(label)
+        color = colors[label]
         n_runs = 1 if np.ndim(runs) == 1 else len(runs)
         ax.fill_between(episodes, lo, hi, color=color, alpha=0.2, linewidth=0, gid=f"band:{label}")
         ax.plot(

@@ -66,6 +66,10 @@ def test_color_of_resolves_prefixes_longest_first_and_is_stable():
     other = P.color_of("my own method")
     assert other not in P.STRATEGY_COLORS.values()
     assert other == P.color_of("my own method")
+    labels = [f"w = {w}" for w in (0.0, 0.05, 0.1, 0.5, 1.0)] + ["softmax"]
+    colors = P.colors_for(labels)
+    assert len(set(colors.values())) == len(labels)  # distinct within one figure
+    assert colors["softmax"] == P.STRATEGY_COLORS["softmax"]
 
 
 def test_curves_and_paths_use_the_strategy_colors(small):

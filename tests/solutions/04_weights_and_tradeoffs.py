@@ -1,0 +1,18 @@
+"""Solutions of notebook 04's exercises: the code that replaces each answer cell."""
+
+SOLUTIONS = {
+    "shortest_value": ("answer = value_iteration(mdp, (1.0, 0.0), GAMMA).start_value(mdp)[0]"),
+    "switch_weight": (
+        "a, b = front.values[-1], front.values[-2]\n"
+        "answer = (a[0] - b[0]) / ((a[0] - b[0]) - (a[1] - b[1]))"
+    ),
+    "blocked_sof": (
+        "blocked = grid.with_cell((0, 10), '#').to_mdp()\n"
+        "sol = value_iteration(blocked, (0.5, 0.5), GAMMA)\n"
+        "answer = sol.weights @ sol.start_value(blocked)"
+    ),
+    "danger_steps": (
+        "risky = grid.with_cell((2, 18), '3').to_mdp()\n"
+        "answer = len(most_likely_path(risky, value_iteration(risky, (0.5, 0.5), GAMMA).policy)) - 1"
+    ),
+}
