@@ -30,6 +30,22 @@ def map_paths_and_front():
     fig.savefig(OUT / "foundation_map_policy_front.png", dpi=80)
 
 
+def paper_figures():
+    """The paper's Figures 3 and 4, as ``mqteach reproduce`` writes them."""
+    from mqteach.experiment import run_experiment
+    from mqteach.reproduce import write_figures
+
+    tmp = OUT / "_paper"
+    tmp.mkdir(exist_ok=True)
+    for path in write_figures(run_experiment(progress=False), tmp):
+        if path.name in ("fig3_learning_curves.png", "fig4_policies.png"):
+            path.replace(OUT / f"paper_{path.name}")
+        else:
+            path.unlink()
+    tmp.rmdir()
+
+
 if __name__ == "__main__":
     OUT.mkdir(parents=True, exist_ok=True)
     map_paths_and_front()
+    paper_figures()

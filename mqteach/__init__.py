@@ -23,6 +23,9 @@ __version__ = "0.1.0"
 _LAZY = {
     "DriftGridEnv": "mqteach.env",
     "from_toy_text": "mqteach.toy_text",
+    "train": "mqteach.learner",
+    "TrainResult": "mqteach.learner",
+    "run_experiment": "mqteach.experiment",
 }
 
 
@@ -59,4 +62,7 @@ __all__ = [
     "policy_evaluation",
     "safety_penalty",
     "value_iteration",
+    "train",
+    "TrainResult",
+    "run_experiment",
 ]
