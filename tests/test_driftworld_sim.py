@@ -191,6 +191,18 @@ def test_start_jitter_stays_in_its_disc():
     assert r.max() <= 0.1 and r.min() >= 0.0 and len(np.unique(r)) == 50
 
 
+def test_start_anywhere_free():
+    world = make(OPEN)
+    water = make_current("uniform", world, 0.0)
+    ep = simulate(world, water, Constant([]), time_limit=0.1, start=(4.5, 2.5), start_jitter=0.0)
+    assert tuple(ep.positions[0]) == (4.5, 2.5)
+    walled = make(WALLED)
+    with pytest.raises(ValueError, match="start"):
+        simulate(walled, make_current("uniform", walled, 0.0), Constant([]), start=(5.1, 0.5))
+    with pytest.raises(TypeError, match="start"):
+        simulate(world, water, Constant([]), start="corner")
+
+
 def test_physics_world_builds_walls_and_robot():
     world = ContinuousWorld.from_grid(mqteach.maps.wei_ni_2019())
     phys = PhysicsWorld(world, Robot())

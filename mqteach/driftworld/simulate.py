@@ -100,6 +100,7 @@ def simulate(
     dt: float = DT,
     time_limit: float = TIME_LIMIT,
     start_jitter: float = START_JITTER,
+    start=None,
 ) -> Episode:
     """Run one episode; same inputs and seed, same numbers (bit for bit).
 
@@ -111,7 +112,9 @@ def simulate(
         seed: seeds the start jitter and the controller's tie-breaks (the
             current carries its own seed).
         dt: s, the step; time_limit: s, the episode's length at most.
-        start_jitter: cells, radius of the random start around ``world.start``.
+        start_jitter: cells, radius of the random start around ``start``.
+        start: (x, y) m, where the robot starts (default ``world.start``); its disc
+            must be free of obstacles.
     """
     from .world import PhysicsWorld
 
@@ -127,11 +130,23 @@ def simulate(
         raise ValueError(
             "current must be made over the same world (make_current(name, world, ...))"
         )
+    if start is None:
+        start = world.start
+    else:
+        try:
+            start = (float(start[0]), float(start[1]))
+        except (TypeError, ValueError, IndexError):
+            raise TypeError(f"start must be an (x, y) pair in metres, got {start!r}") from None
+        if not bool(world.is_free(*start, robot.radius)):
+            raise ValueError(
+                f"start {start} must leave the robot's disc (radius {robot.radius} m) free of "
+                "obstacles and inside the world"
+            )
     start_rng, ctrl_rng = episode_rngs(seed)
     # Uniform in a disc: radius sqrt(U) R, angle uniform.
     rad = start_jitter * world.cell_size * math.sqrt(start_rng.random())
     ang = 2 * math.pi * start_rng.random()
-    start = (world.start[0] + rad * math.cos(ang), world.start[1] + rad * math.sin(ang))
+    start = (start[0] + rad * math.cos(ang), start[1] + rad * math.sin(ang))
     phys = PhysicsWorld(world, robot, position=start)
     controller.reset(world, robot, ctrl_rng)
 
