@@ -152,3 +152,29 @@ def test_cli_rejects_bad_arguments(capsys):
         assert err.value.code == 2
     err = capsys.readouterr().err
     assert "--strength must be >= 0" in err and "invalid choice: 'gyre'" in err
+
+
+def test_same_numbers_in_a_fresh_process(world, controllers):
+    import json
+    import subprocess
+    import sys
+
+    code = (
+        "import json, numpy as np, mqteach\n"
+        "from mqteach.continuous import ContinuousWorld\n"
+        "from mqteach.driftworld import LearnedPolicy, PlanFollower\n"
+        "from mqteach.driftworld.evaluate import evaluate\n"
+        "world = ContinuousWorld.from_grid(mqteach.maps.wei_ni_2019())\n"
+        "sol = mqteach.value_iteration(world.grid.to_mdp(), (0.5, 0.5))\n"
+        "ctrls = [LearnedPolicy(sol.Q, (0.5, 0.5), label='optimal'),\n"
+        "         PlanFollower(np.array([world.start, world.goal]), label='straight')]\n"
+        "rows = evaluate(world, ctrls, 'vortex', 1.1, seeds=[5, 6], progress=False)\n"
+        "print(json.dumps(rows))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    theirs = json.loads(out.stdout)
+    mine = evaluate(world, controllers, "vortex", 1.1, seeds=[5, 6], progress=False)
+    assert len(theirs) == len(mine) == 4
+    for a, b in zip(mine, theirs, strict=True):
+        for k in a:
+            assert a[k] == b[k] or (math.isnan(a[k]) and math.isnan(b[k])), k  # JSON keeps NaN

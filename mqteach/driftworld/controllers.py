@@ -139,6 +139,7 @@ class ReplanningAStar(PlanFollower):
     def reset(self, world, robot, rng) -> None:
         super().reset(world, robot, rng)
         self._world = world
+        self._radius = robot.radius
         self._next = 0.0
         self.replans = 0
 
@@ -155,13 +156,11 @@ class ReplanningAStar(PlanFollower):
         return super().thrust(x, y, vx, vy, t)
 
     def _clear(self, x, y, w) -> bool:
+        # 9 points along the segment, each with clearance beyond the robot's radius
+        # plus a small margin (the segment is at most about 1.5 cells long).
         s = np.linspace(0.0, 1.0, 9)
         px, py = x + s * (w[0] - x), y + s * (w[1] - y)
-        return bool(np.all(self._world.clearance(px, py) > self._margin))
-
-    @property
-    def _margin(self) -> float:
-        return 0.35 * self._world.cell_size
+        return bool(np.all(self._world.clearance(px, py) > self._radius + 0.05 * self.cell_size))
 
 
 class LearnedPolicy:
