@@ -8,10 +8,23 @@
   wheel (Linux x86-64, macOS arm64); import it from its module, so that
   ``import baselines`` works everywhere.
 
-Every planner returns a :class:`baselines.plan.Plan`.
+Every planner returns a :class:`baselines.plan.Plan`. The names load on first use,
+so the OMPL worker process (:mod:`baselines._ompl_solve`) imports neither mqteach
+nor numpy.
 """
 
-from .astar import astar
-from .plan import Plan
+from importlib import import_module
+
+_LAZY = {"Plan": "baselines.plan", "astar": "baselines.astar"}
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        value = getattr(import_module(_LAZY[name]), name)
+        # importing baselines.astar binds the submodule to the name "astar": rebind
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'baselines' has no attribute {name!r}")
+
 
 __all__ = ["Plan", "astar"]

@@ -1,0 +1,231 @@
+"""OMPL planners: valid paths, reproducible with a seed and an iteration budget,
+quiet, unsolved plans instead of exceptions, and a clear error without the wheel."""
+
+import importlib.util
+import pickle
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+import mqteach
+from baselines.plan import continuous_path_cost
+from mqteach.continuous import ContinuousWorld
+from mqteach.gridworld import GridWorld
+
+needs_ompl = pytest.mark.skipif(
+    importlib.util.find_spec("ompl") is None, reason="the ompl wheel is not installed here"
+)
+PLANNERS = ("RRTConnect", "RRTstar", "InformedRRTstar", "BITstar", "PRMstar")
+SMALL = {"RRTConnect": 100_000, "RRTstar": 400, "InformedRRTstar": 400, "BITstar": 800,
+         "PRMstar": 300}  # fmt: skip
+
+
+def run_python(code: str, timeout=120) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-c", textwrap.dedent(code)],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
+
+
+@pytest.fixture(scope="module")
+def world():
+    return ContinuousWorld.from_grid(mqteach.maps.wei_ni_2019())
+
+
+def min_clearance_along(world, waypoints, step=0.005):
+    worst = np.inf
+    for a, b in zip(waypoints[:-1], waypoints[1:], strict=True):
+        n = max(2, int(np.ceil(np.hypot(*(b - a)) / step)))
+        t = np.linspace(0, 1, n)[:, None]
+        pts = a + t * (b - a)
+        worst = min(worst, float(world.clearance(pts[:, 0], pts[:, 1]).min()))
+    return worst
+
+
+def test_missing_wheel_gives_a_clear_import_error_and_astar_still_works():
+    proc = run_python(
+        """
+        import sys
+        sys.modules["ompl"] = None  # as on Windows or Linux aarch64
+        import mqteach, baselines
+        from baselines import astar
+        assert astar(mqteach.maps.wei_ni_2019()).solved
+        try:
+            import baselines.ompl_planners
+        except ImportError as exc:
+            print(exc)
+        else:
+            raise SystemExit("imported without ompl")
+        """
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "needs the 'ompl' package" in proc.stdout
+    assert "baselines.astar.astar" in proc.stdout
+
+
+@needs_ompl
+@pytest.mark.parametrize("planner", PLANNERS)
+def test_paths_are_valid_and_costed(world, planner):
+    from baselines.ompl_planners import plan_ompl
+
+    plan = plan_ompl(world, planner=planner, iterations=SMALL[planner])
+    assert plan.solved, plan.reason
+    assert plan.planner == planner and plan.cells is None and plan.seed == 0
+    np.testing.assert_allclose(plan.waypoints[0], world.start)
+    assert np.hypot(*(plan.waypoints[-1] - world.goal)) <= 1e-6
+    # the exact motion check: the disc (0.25 m) plus margin (0.05 m) never touches anything
+    assert min_clearance_along(world, plan.waypoints) > 0.3 - 1e-9
+    np.testing.assert_array_equal(plan.cost, continuous_path_cost(world, plan.waypoints))
+    straight = np.hypot(*(np.subtract(world.goal, world.start)))
+    assert straight <= plan.length <= 1.5 * straight
+    if planner == "PRMstar":
+        assert plan.iterations == SMALL[planner] + 2  # milestones, with start and goal
+    elif planner != "RRTConnect":
+        assert plan.iterations == SMALL[planner]
+
+
+@needs_ompl
+@pytest.mark.parametrize("planner", PLANNERS)
+def test_same_seed_same_path_different_seed_different_path(world, planner):
+    from baselines.ompl_planners import plan_ompl
+
+    a = plan_ompl(world, planner=planner, seed=3, iterations=SMALL[planner])
+    b = plan_ompl(world, planner=planner, seed=3, iterations=SMALL[planner])
+    c = plan_ompl(world, planner=planner, seed=4, iterations=SMALL[planner])
+    np.testing.assert_array_equal(a.waypoints, b.waypoints)
+    assert a.iterations == b.iterations
+    assert a.waypoints.shape != c.waypoints.shape or not np.array_equal(a.waypoints, c.waypoints)
+
+
+@needs_ompl
+def test_seed_zero_and_one_differ(world):
+    # OMPL maps a seed of 0 to 1; plan_ompl passes seed + 1 so they stay distinct
+    from baselines.ompl_planners import plan_ompl
+
+    a = plan_ompl(world, planner="RRTstar", seed=0, iterations=300)
+    b = plan_ompl(world, planner="RRTstar", seed=1, iterations=300)
+    assert not np.array_equal(a.waypoints, b.waypoints)
+
+
+@needs_ompl
+def test_in_process_planning_is_seeded_once_and_quiet_at_exit():
+    code = """
+        import mqteach
+        from baselines.ompl_planners import plan_ompl
+        g = mqteach.maps.wei_ni_2019()
+        first = plan_ompl(g, planner="RRTstar", seed=5, iterations=300, isolate=False)
+        second = plan_ompl(g, planner="RRTstar", seed=5, iterations=300, isolate=False)
+        weighted = plan_ompl(g, planner="BITstar", objective="weighted", iterations=2000,
+                             isolate=False)
+        print(first.seed, second.seed, weighted.solved)
+        print(first.waypoints.tolist())
+    """
+    runs = [run_python(code) for _ in range(2)]
+    for proc in runs:
+        assert proc.returncode == 0, proc.stderr
+        assert proc.stderr == ""  # no OMPL log lines, no "nanobind: leaked" at exit
+        assert proc.stdout.splitlines()[0] == "5 None True"
+    assert runs[0].stdout == runs[1].stdout  # the first in-process plan is reproducible
+
+
+@needs_ompl
+def test_isolated_planning_is_quiet():
+    proc = run_python(
+        """
+        import mqteach
+        from baselines.ompl_planners import plan_ompl
+        p = plan_ompl(mqteach.maps.wei_ni_2019(), planner="PRMstar", iterations=200)
+        print(p.solved)
+        """
+    )
+    assert proc.returncode == 0 and proc.stdout == "True\n" and proc.stderr == ""
+
+
+@needs_ompl
+def test_danger_objectives_trade_length_for_safety(world):
+    from baselines.ompl_planners import plan_ompl
+
+    length = plan_ompl(world, planner="RRTstar", objective="length", iterations=600)
+    weighted = plan_ompl(world, planner="RRTstar", objective="weighted", iterations=600)
+    danger = plan_ompl(world, planner="RRTstar", objective="danger", iterations=600)
+    assert length.objective == "length" and length.weights.tolist() == [1.0, 0.0]
+    assert weighted.weights.tolist() == [0.5, 0.5] and danger.weights.tolist() == [0.0, 1.0]
+    assert danger.danger < weighted.danger < length.danger
+    assert length.length < weighted.length
+    assert weighted.value > length.value  # better on the objective it optimised
+
+
+@needs_ompl
+def test_time_budget_is_not_reproducible(world):
+    from baselines.ompl_planners import plan_ompl
+
+    plan = plan_ompl(world, planner="RRTstar", iterations=None, time_limit=0.2)
+    assert plan.solved and plan.seed is None and "0.2 s" in plan.reason
+
+
+@needs_ompl
+def test_no_path_within_the_budget_is_an_unsolved_plan():
+    from baselines.ompl_planners import plan_ompl
+
+    # the only gap in the wall is 1 m wide; a disc of 0.55 m plus margin cannot pass
+    grid = GridWorld.from_ascii(
+        """
+        .......
+        .S.....
+        .......
+        ####.##
+        .......
+        .....G.
+        .......
+        """
+    )
+    plan = plan_ompl(grid, planner="RRTConnect", iterations=3000, robot_radius=0.55)
+    assert not plan.solved
+    assert "no path to the goal within 3000 motion checks" in plan.reason
+    assert plan.waypoints.shape == (0, 2) and np.isnan(plan.cost).all()
+    # the same with a small robot passes
+    assert plan_ompl(grid, planner="RRTConnect", iterations=3000, robot_radius=0.2).solved
+    tiny = plan_ompl(mqteach.maps.wei_ni_2019(), planner="RRTstar", iterations=1)
+    assert not tiny.solved and "within 1 iterations" in tiny.reason
+
+
+@needs_ompl
+def test_plans_pickle():
+    from baselines.ompl_planners import plan_ompl
+
+    plan = plan_ompl(mqteach.maps.wei_ni_2019(), planner="RRTConnect")
+    again = pickle.loads(pickle.dumps(plan))
+    np.testing.assert_array_equal(again.waypoints, plan.waypoints)
+
+
+@needs_ompl
+def test_bad_input(world):
+    from baselines.ompl_planners import plan_ompl
+
+    with pytest.raises(ValueError, match="start .* is in collision"):
+        plan_ompl(world, start=(2.5, 2.5))  # inside the obstacle block at rows, cols 2-4
+    with pytest.raises(ValueError, match="goal .* is in collision"):
+        plan_ompl(world, goal=(19.9, 19.9))  # the disc crosses the border wall
+    with pytest.raises(ValueError, match="planner must be one of"):
+        plan_ompl(world, planner="RRT*")
+    with pytest.raises(ValueError, match="objective must be one of"):
+        plan_ompl(world, objective="safety")
+    with pytest.raises(ValueError, match="weights are only for objective='weighted'"):
+        plan_ompl(world, objective="length", weights=(1, 0))
+    with pytest.raises(ValueError, match="PRM\\* deadlocks"):
+        plan_ompl(world, planner="PRMstar", objective="weighted")
+    with pytest.raises(ValueError, match="seed"):
+        plan_ompl(world, seed=-1)
+    with pytest.raises(ValueError, match="iterations"):
+        plan_ompl(world, iterations=0)
+    with pytest.raises(ValueError, match="time_limit"):
+        plan_ompl(world, time_limit=0)
+    with pytest.raises(ValueError, match="robot_radius"):
+        plan_ompl(world, robot_radius=-0.1)
+    with pytest.raises(TypeError, match="GridWorld or a ContinuousWorld"):
+        plan_ompl(world.grid.to_mdp())
