@@ -24,6 +24,7 @@ import math
 import numpy as np
 
 from .._checks import _show, check_nonnegative, check_weights
+from ..dp import TIE_TOL
 
 
 def _waypoints(plan) -> np.ndarray:
@@ -234,7 +235,7 @@ class LearnedPolicy:
         if self.q is None:
             return self._fixed.copy()
         best = self.q.max(axis=1, keepdims=True)
-        ties = self.q >= best - 1e-9 * np.maximum(1.0, np.abs(best))
+        ties = self.q >= best - TIE_TOL * np.maximum(1.0, np.abs(best))  # as mqteach.dp
         if rng is None:
             return ties.argmax(axis=1)
         # A random key per action, kept only on the tied ones: argmax picks one uniformly.
