@@ -30,7 +30,7 @@ like RRT*. BIT* does use the Python cost-to-go ``w_path * distance / h``.
 Reproducibility: OMPL takes one seed per process, before any planner exists. With
 ``isolate=True`` (default) each call plans in a fresh Python process seeded with
 ``seed``, so the same seed and iteration budget give the same path on every call
-(a process start and the OMPL import cost about 0.1 s, not counted in
+(a process start and the OMPL import cost about 0.05 s here, not counted in
 ``Plan.time``). ``isolate=False`` plans in this process: faster, but only the first
 such call is seeded; later ones continue OMPL's random stream and return
 ``Plan.seed=None``. A ``time_limit`` that stops the planner also makes the plan
@@ -39,7 +39,11 @@ non-reproducible (``Plan.seed=None``).
 Budgets (``Plan.iterations``): RRT*, Informed RRT*, BIT*: the planner's
 ``numIterations()``; PRM*: roadmap milestones; RRTConnect (no iteration counter):
 motion checks. RRTConnect stops at its first path, which is then shortcut
-(``simplify``, default on for RRTConnect only); the others use their whole budget.
+(``simplify``, default on for RRTConnect only; the objective matters to RRTConnect
+only there); the others use their whole budget. PRM* with an iteration budget grows
+its roadmap to that many milestones in this thread, freezes it and returns its
+cheapest start-goal path (PRM*'s own solve() runs a second thread whose timing
+would decide the roadmap's size).
 
 Refused: PRM* with a danger objective (PRM* holds its graph lock while calling the
 Python objective, which needs the interpreter lock: a deadlock in OMPL 2.0).

@@ -166,6 +166,18 @@ def test_time_budget_is_not_reproducible(world):
 
     plan = plan_ompl(world, planner="RRTstar", iterations=None, time_limit=0.2)
     assert plan.solved and plan.seed is None and "0.2 s" in plan.reason
+    plan = plan_ompl(world, planner="PRMstar", iterations=None, time_limit=0.2)
+    assert plan.solved and plan.seed is None and plan.iterations > 2
+
+
+@needs_ompl
+def test_custom_start_and_goal(world):
+    from baselines.ompl_planners import plan_ompl
+
+    plan = plan_ompl(world, planner="RRTConnect", start=(15.5, 2.5), goal=(3.5, 17.5))
+    assert plan.solved
+    np.testing.assert_allclose(plan.waypoints[0], (15.5, 2.5))
+    assert np.hypot(*(plan.waypoints[-1] - (3.5, 17.5))) <= 1e-6
 
 
 @needs_ompl
