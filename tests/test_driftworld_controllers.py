@@ -145,3 +145,16 @@ def test_replanning_astar_with_the_real_planner(world):
     assert ep.metrics["success"]
     last_step = ep.metrics["time_to_goal"] - 0.05  # the time of the last thrust
     assert ctrl.replans == math.floor(last_step / 2.0 + 1e-9) + 1
+
+
+def test_a_move_off_the_grid_gives_no_thrust_along_it(world):
+    up = LearnedPolicy(policy=np.zeros(world.grid.n_states, dtype=np.int64))  # always "up"
+    up.reset(world, Robot(), np.random.default_rng(0))
+    # in row 0 "up" leaves the grid: no thrust north-south, only back to the column centre
+    assert up.desired_velocity(0.7, 0.5) == (pytest.approx(-1.0), None)
+    assert up.thrust(0.7, 0.5, 0.0, 0.3, 0.0) == (pytest.approx(-4.0), 0.0)
+    # like the grid's clipped move: the current carries the robot (south here), no wall hit
+    water = make_current("uniform", world, 0.3, gust=0.0, direction="south")
+    ep = simulate(world, water, up, start=(0.5, 0.5), start_jitter=0.0, time_limit=1.0)
+    assert ep.metrics["collisions"] == 0 and 0.6 < ep.positions[-1, 1] < 1.0
+    assert np.all(ep.thrusts[:, 1] == 0.0)  # still in row 0: never a thrust north-south

@@ -13,7 +13,8 @@ the thrust to the robot's limit. No controller senses the current.
 * :class:`LearnedPolicy`: the robot's position -> its cell -> the greedy action of
   a Q-table under weights w (argmax_a w . Q[s, a]) or a given policy -> a desired
   velocity toward the centre of the cell that action aims at, tracked with drag
-  feed-forward, ``F = c v* + kv (v* - v)``. Closed loop by nature: wherever the
+  feed-forward, ``F = c v* + kv (v* - v)`` (no thrust along a component of the
+  move that would leave the grid, which the grid clips). Closed loop by nature: wherever the
   current puts the robot, the policy has an action for that cell.
 """
 
@@ -255,12 +256,19 @@ class LearnedPolicy:
         self._drag = robot.drag
         self._a = None
 
-    def desired_velocity(self, x: float, y: float) -> tuple[float, float]:
-        """v*: top speed toward the centre of the cell the greedy action aims at
-        (toward the goal itself, slowing within one cell, in the goal cell)."""
+    def desired_velocity(self, x: float, y: float):
+        """(v*_x, v*_y): top speed toward the centre of the cell the greedy action
+        aims at (toward the goal itself, slowing within one cell, in the goal cell).
+
+        Like the grid, which clips a move at the border, a component of the move
+        that would leave the grid is dropped: that component is None, meaning no
+        thrust along it, so the current carries the robot there as in the grid's
+        model (rather than the robot holding station or pushing into the wall).
+        """
         cs = self._cs
         r = min(max(int(y // cs), 0), self._H - 1)
         c = min(max(int(x // cs), 0), self._W - 1)
+        free_x = free_y = False
         if (r, c) == self._goal_cell:
             tx, ty = self._goal
             scale = min(1.0, math.hypot(tx - x, ty - y) / cs)
@@ -271,21 +279,21 @@ class LearnedPolicy:
             if self._a is None:  # on an obstacle cell's edge before any action: hold
                 return (0.0, 0.0)
             dr, dc = self._moves[self._a]
-            tr = min(max(r + dr, 0), self._H - 1)
-            tc = min(max(c + dc, 0), self._W - 1)
-            tx, ty = (tc + 0.5) * cs, (tr + 0.5) * cs
+            tr, tc = r + dr, c + dc
+            free_y, free_x = not 0 <= tr < self._H, not 0 <= tc < self._W
+            tx = x if free_x else (tc + 0.5) * cs
+            ty = y if free_y else (tr + 0.5) * cs
             scale = 1.0
         dx, dy = tx - x, ty - y
         d = math.hypot(dx, dy)
-        if d == 0:
-            return (0.0, 0.0)
-        k = scale * self._vmax / d
-        return (k * dx, k * dy)
+        k = 0.0 if d == 0 else scale * self._vmax / d
+        return (None if free_x else k * dx, None if free_y else k * dy)
 
     def thrust(self, x, y, vx, vy, t):
-        # F = c v* + kv (v* - v): drag feed-forward plus velocity feedback
+        # F = c v* + kv (v* - v): drag feed-forward plus velocity feedback, per axis;
+        # no thrust along an axis whose move component left the grid.
         ux, uy = self.desired_velocity(x, y)
         return (
-            self._drag * ux + self.kv * (ux - vx),
-            self._drag * uy + self.kv * (uy - vy),
+            0.0 if ux is None else self._drag * ux + self.kv * (ux - vx),
+            0.0 if uy is None else self._drag * uy + self.kv * (uy - vy),
         )
