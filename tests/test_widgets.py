@@ -211,7 +211,7 @@ def test_editor_buttons_show_the_optimal_arrows_and_the_path(editor):
             assert b.description == ARROWS_8[sol.policy[s]]
             assert (b.style.font_weight == "bold") == (s in on_path)
     for r, c in np.argwhere(grid.obstacles):
-        assert editor.buttons[r][c].description == ""
+        assert editor.buttons[r][c].description.strip() == ""
     expected = mqteach.value_iteration(grid.to_mdp(), (0.5, 0.5))
     assert editor.start_sof == pytest.approx(
         0.5 * expected.start_value(grid.to_mdp()).sum(), abs=1e-9
@@ -230,7 +230,7 @@ def test_clicking_a_path_cell_makes_an_obstacle_and_the_policy_reroutes(editor):
     np.testing.assert_array_equal(editor.solution.policy, sol.policy)
     new_cells = {tuple(grid.cells[s]) for s in editor.path}
     assert cell not in new_cells
-    assert editor.buttons[cell[0]][cell[1]].description == ""
+    assert editor.buttons[cell[0]][cell[1]].description.strip() == ""
     assert editor.changed > 0
     assert shown_number(editor.value_label.value) == pytest.approx(
         0.5 * sol.start_value(mdp).sum(), abs=5e-5

@@ -23,6 +23,9 @@ from ..paths import most_likely_path
 from ._common import Debouncer, message_html, number_html
 
 KIND_NAMES = {".": "free water", "#": "obstacle"}
+# A button with no text: a non-breaking space, because ipywidgets' button view keeps
+# its old text when description and icon are both set to "".
+BLANK = "\u00a0"
 
 
 def kind_of(grid: GridWorld, cell) -> str:
@@ -265,7 +268,7 @@ class MapEditor:
                 elif (r, c) == grid.goal:
                     text, color, fg = "G", plotting.GOAL_COLOR, "white"
                 elif kind == "#":
-                    text, fg = "", "white"
+                    text, fg = BLANK, "white"
                 else:
                     text = ARROWS_8[sol.policy[s]]
                     fg = "white" if kind not in (".", "1") else "#333333"

@@ -1,0 +1,382 @@
+"""Notebooks 03 and 04 in a real browser: JupyterLab and Voila in headless Chromium.
+
+Each test opens a notebook, runs it, moves a control of a widget with the keyboard and
+asserts that the picture changed (the ``<img>`` source) and that the number shown is
+the one the library computes for the new setting. Latencies (key press to redrawn
+picture) are measured in the page and written to ``tests/_artifacts/browser_latency.json``
+(they are reported, not asserted: speed targets belong to benchmarks). On failure a
+screenshot goes to ``tests/_artifacts/``.
+
+Needs Debian's chromium (``apt-get install chromium``) and Playwright from pip (never
+``playwright install``: it downloads browsers). Without them the tests skip, except in
+CI (``MQTEACH_REQUIRE_BROWSER=1``), where a skip is a failure. Voila tests skip when
+voila is not installed (same rule in CI).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import re
+import secrets
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import require_or_skip
+
+import mqteach
+from mqteach.learner import train
+
+ROOT = Path(__file__).resolve().parents[1]
+ARTIFACTS = ROOT / "tests" / "_artifacts"
+NOTEBOOKS = ("03_exploration.ipynb", "04_weights_and_tradeoffs.ipynb")
+LATENCIES: dict[str, list[float]] = {}
+BOOT_TIMEOUT = 90  # seconds for a server to answer
+RUN_TIMEOUT = 240_000  # ms for a notebook to run through in the page
+UPDATE_TIMEOUT = 30_000  # ms for one widget update to reach the page
+
+
+def _chromium() -> str:
+    path = shutil.which("chromium") or shutil.which("chromium-browser")
+    if path is None:
+        require_or_skip(
+            "chromium not found: apt-get install chromium (Debian) or your distribution's "
+            "chromium package; playwright drives it from pip (never `playwright install`)"
+        )
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError:
+        require_or_skip("playwright not installed: pip install playwright")
+    return path
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _wait_http(url: str, proc: subprocess.Popen, log: Path) -> None:
+    deadline = time.monotonic() + BOOT_TIMEOUT
+    while time.monotonic() < deadline:
+        if proc.poll() is not None:
+            raise RuntimeError(f"server exited with {proc.returncode}:\n{log.read_text()[-3000:]}")
+        try:
+            with urllib.request.urlopen(url, timeout=2) as r:
+                if r.status == 200:
+                    return
+        except OSError:
+            time.sleep(0.3)
+    raise RuntimeError(
+        f"server did not answer {url} in {BOOT_TIMEOUT} s:\n{log.read_text()[-3000:]}"
+    )
+
+
+@contextlib.contextmanager
+def _server(cmd: list[str], home: Path, cwd: Path, probe: str):
+    """Run a server in its own process group with its own HOME; stop only it."""
+    log = home / "server.log"
+    env = {**os.environ, "HOME": str(home), "JUPYTER_CONFIG_DIR": str(home / ".jupyter")}
+    env.pop("JUPYTER_PLATFORM_DIRS", None)
+    with open(log, "w") as out:
+        proc = subprocess.Popen(
+            cmd, cwd=cwd, env=env, stdout=out, stderr=subprocess.STDOUT, start_new_session=True
+        )
+    try:
+        _wait_http(probe, proc, log)
+        yield proc
+    finally:
+        # SIGTERM lets the server shut its kernels down; the group (this server and
+        # the kernels it started) is killed if it has not gone after 15 s.
+        with contextlib.suppress(ProcessLookupError):
+            proc.terminate()
+        try:
+            proc.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(timeout=5)
+        with contextlib.suppress(ProcessLookupError, PermissionError):
+            os.killpg(proc.pid, signal.SIGKILL)  # kernels left behind by this server only
+
+
+def _workspace(tmp: Path) -> tuple[Path, Path]:
+    """(home, root): a fresh HOME with quiet settings, and copies of the notebooks
+    (the server may save them; the repository's stay untouched)."""
+    home, root = tmp / "home", tmp / "root"
+    settings = home / ".jupyter" / "lab" / "user-settings" / "@jupyterlab"
+    for plugin, value in (
+        ("apputils-extension/notification", {"fetchNews": "false", "checkForUpdates": False}),
+        # Every cell stays in the DOM: widget outputs far down are found by selectors.
+        ("notebook-extension/tracker", {"windowingMode": "none"}),
+    ):
+        path = settings / f"{plugin}.jupyterlab-settings"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(value))
+    root.mkdir(parents=True)
+    for name in NOTEBOOKS:
+        shutil.copy(ROOT / "notebooks" / name, root / name)
+    return home, root
+
+
+@pytest.fixture(scope="module")
+def browser():
+    executable = _chromium()
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        b = p.chromium.launch(
+            executable_path=executable,
+            args=["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage"],
+        )
+        try:
+            yield b
+        finally:
+            b.close()
+
+
+@pytest.fixture(scope="module")
+def lab_server(tmp_path_factory):
+    _chromium()
+    home, root = _workspace(tmp_path_factory.mktemp("lab"))
+    port, token = _free_port(), secrets.token_hex(16)
+    cmd = [sys.executable, "-m", "jupyter", "lab", "--no-browser", "--allow-root"]
+    cmd += [f"--port={port}", "--ServerApp.ip=127.0.0.1", f"--IdentityProvider.token={token}"]
+    cmd += [f"--ServerApp.root_dir={root}"]
+    with _server(cmd, home, root, f"http://127.0.0.1:{port}/api/status?token={token}"):
+        yield f"http://127.0.0.1:{port}", token
+
+
+@pytest.fixture(scope="module")
+def voila_server(tmp_path_factory):
+    _chromium()
+    voila = shutil.which("voila", path=str(Path(sys.executable).parent))
+    if voila is None:
+        require_or_skip("voila not installed: pip install voila")
+    home, root = _workspace(tmp_path_factory.mktemp("voila"))
+    port, token = _free_port(), secrets.token_hex(16)
+    cmd = [voila, str(root), "--no-browser", f"--port={port}", "--Voila.ip=127.0.0.1"]
+    cmd += [f"--token={token}"]
+    with _server(cmd, home, root, f"http://127.0.0.1:{port}/?token={token}"):
+        yield f"http://127.0.0.1:{port}", token
+
+
+@pytest.fixture()
+def page(browser, request):
+    """A fresh page in its own browser context."""
+    context = browser.new_context(viewport={"width": 1500, "height": 1000})
+    pg = context.new_page()
+    pg.set_default_timeout(UPDATE_TIMEOUT)
+    try:
+        yield pg
+    finally:
+        context.close()
+
+
+@contextlib.contextmanager
+def screenshot_on_failure(page, name: str):
+    try:
+        yield
+    except BaseException:
+        ARTIFACTS.mkdir(parents=True, exist_ok=True)
+        with contextlib.suppress(Exception):
+            page.screenshot(path=str(ARTIFACTS / f"{name}.png"), full_page=True)
+        raise
+
+
+def teardown_module(module):
+    if LATENCIES:
+        ARTIFACTS.mkdir(parents=True, exist_ok=True)
+        summary = {
+            k: {"median_s": float(np.median(v)), "max_s": float(np.max(v)), "samples": v}
+            for k, v in LATENCIES.items()
+        }
+        (ARTIFACTS / "browser_latency.json").write_text(json.dumps(summary, indent=2))
+        print("\nbrowser latencies:", json.dumps({k: v["median_s"] for k, v in summary.items()}))
+
+
+# --------------------------------------------------------------------- the pages
+def open_in_lab(page, server, notebook: str) -> None:
+    base, token = server
+    page.goto(f"{base}/lab/tree/{notebook}?token={token}")
+    # The execution indicator reads idle before the kernel exists: wait for both.
+    page.wait_for_function(
+        """() => {
+            const k = document.querySelector('.jp-NotebookPanel-toolbar .jp-KernelName');
+            const idle = document.querySelector('.jp-Notebook-ExecutionIndicator[data-status=idle]');
+            return k && /Python/.test(k.textContent) && idle;
+        }""",
+        timeout=BOOT_TIMEOUT * 1000,
+    )
+    page.click(".lm-MenuBar-item:has-text('Run')")
+    page.click(".lm-Menu-item[data-command='runmenu:run-all']")
+
+
+def open_in_voila(page, server, notebook: str) -> None:
+    base, token = server
+    page.goto(f"{base}/voila/render/{notebook}?token={token}", timeout=RUN_TIMEOUT)
+
+
+def shown_number(page, root: str) -> float:
+    text = page.locator(f"{root} .mqteach-start-value .mqteach-number").inner_text()
+    return float(text)
+
+
+def watch(page, root: str) -> None:
+    """Start timing: the next key press, and the first change of the picture and of
+    the number shown inside ``root``."""
+    page.evaluate(
+        """(root) => {
+            const el = document.querySelector(root);
+            const img = el.querySelector('img.mqteach-plot');
+            const num = el.querySelector('.mqteach-start-value');
+            const m = window.__mq = {t0: null, tImg: null, tNum: null,
+                                     src: img.src, num: num.textContent};
+            document.addEventListener('keydown', () => { if (m.t0 === null) m.t0 = performance.now(); },
+                                      {capture: true, once: true});
+            new MutationObserver(() => {
+                if (m.tImg === null && img.src !== m.src) m.tImg = performance.now();
+            }).observe(img, {attributes: true});
+            new MutationObserver(() => {
+                if (m.tNum === null && num.textContent !== m.num) m.tNum = performance.now();
+            }).observe(num, {subtree: true, childList: true, characterData: true});
+        }""",
+        root,
+    )
+
+
+def changed(page) -> dict:
+    """Wait until picture and number changed; return the timings (seconds)."""
+    page.wait_for_function("() => window.__mq.tImg !== null && window.__mq.tNum !== null")
+    m = page.evaluate("() => window.__mq")
+    return {"image": (m["tImg"] - m["t0"]) / 1000, "number": (m["tNum"] - m["t0"]) / 1000}
+
+
+def wait_number(page, root: str, expected: float, tol: float) -> float:
+    page.wait_for_function(
+        """([sel, x, tol]) => {
+            const n = document.querySelector(sel);
+            return n && Math.abs(parseFloat(n.textContent) - x) <= tol;
+        }""",
+        arg=[f"{root} .mqteach-start-value .mqteach-number", expected, tol],
+    )
+    return shown_number(page, root)
+
+
+# ------------------------------------------------------------------- the checks
+EXPLORER = ".mqteach-weights-explorer"
+LAB = ".mqteach-exploration-lab"
+
+
+def explorer_sof(w: float) -> float:
+    mdp = mqteach.maps.wei_ni_2019().to_mdp()
+    weights = np.array([1 - w, w])
+    return float(weights @ mqteach.value_iteration(mdp, weights).start_value(mdp))
+
+
+def check_weights_explorer(page, where: str) -> None:
+    page.locator(f"{EXPLORER} .mqteach-start-value .mqteach-number").wait_for(timeout=RUN_TIMEOUT)
+    readout = page.locator(f"{EXPLORER} .widget-slider .widget-readout")
+    w0 = float(readout.inner_text())
+    # Lab runs the cell that sets the slider to 0.2; Voila runs it too (same code).
+    assert w0 == pytest.approx(0.2)
+    wait_number(page, EXPLORER, explorer_sof(w0), 6e-5)
+    handle = page.locator(f"{EXPLORER} .widget-slider .noUi-handle")
+    times = []
+    w = w0
+    for _ in range(5):
+        watch(page, EXPLORER)
+        handle.focus()
+        page.keyboard.press("ArrowRight")
+        w = round(w + 0.01, 2)
+        t = changed(page)
+        got = wait_number(page, EXPLORER, explorer_sof(w), 6e-5)
+        assert got == pytest.approx(explorer_sof(w), abs=6e-5)
+        assert float(readout.inner_text()) == pytest.approx(w)
+        times.append(t["image"])
+    LATENCIES[f"{where}: weight step -> redrawn plot"] = times
+    # A burst of 10 steps (a drag): the page ends on the last value, not a stale one.
+    t0 = time.monotonic()
+    for _ in range(10):
+        page.keyboard.press("ArrowRight")
+    w = round(w + 0.10, 2)
+    wait_number(page, EXPLORER, explorer_sof(w), 6e-5)
+    LATENCIES[f"{where}: 10-step burst -> final value shown"] = [time.monotonic() - t0]
+    assert float(readout.inner_text()) == pytest.approx(w)
+    time.sleep(0.5)  # nothing stale arrives afterwards
+    assert shown_number(page, EXPLORER) == pytest.approx(explorer_sof(w), abs=6e-5)
+
+
+def lab_mean_steps(seed: int) -> float:
+    """What the lab shows for its defaults (softmax, 1000 episodes, one run): the
+    mean steps of the last 100 episodes, seeds spawned as run_experiment does."""
+    child = np.random.SeedSequence(seed).spawn(1)[0]
+    run_seed = int(child.generate_state(1, np.uint64)[0])
+    grid = mqteach.maps.wei_ni_2019()
+    r = train(grid, weights=(0.5, 0.5), strategy="softmax", episodes=1000, seed=run_seed)
+    return float(r.steps[-100:].mean())
+
+
+def check_exploration_lab(page, where: str) -> None:
+    page.locator(f"{LAB} .mqteach-start-value .mqteach-number").wait_for(timeout=RUN_TIMEOUT)
+    assert shown_number(page, LAB) == pytest.approx(lab_mean_steps(0), abs=6e-3)
+    seed_box = page.locator(f"{LAB} .widget-text input")
+    times = []
+    for seed in (1, 2, 3):
+        seed_box.click()
+        seed_box.press("Control+a")
+        seed_box.type(str(seed))
+        expected = lab_mean_steps(seed)
+        watch(page, LAB)
+        seed_box.press("Enter")
+        page.wait_for_function("() => window.__mq.tImg !== null")
+        m = page.evaluate("() => window.__mq")
+        times.append((m["tImg"] - m["t0"]) / 1000)
+        assert wait_number(page, LAB, expected, 6e-3) == pytest.approx(expected, abs=6e-3)
+    LATENCIES[f"{where}: retrain 1000 episodes -> redrawn plot"] = times
+
+
+# -------------------------------------------------------------------- the tests
+def test_notebook_04_in_jupyterlab(page, lab_server):
+    with screenshot_on_failure(page, "notebook_04_jupyterlab"):
+        open_in_lab(page, lab_server, "04_weights_and_tradeoffs.ipynb")
+        # The last cell's report appears only if every cell before it ran without error.
+        page.get_by_text(re.compile(r"04_weights_and_tradeoffs: 0 / \d+ points")).wait_for(
+            timeout=RUN_TIMEOUT
+        )
+        check_weights_explorer(page, "JupyterLab")
+        # The map editor answers a click: the cell on the path becomes an obstacle.
+        cell = page.locator(".mqteach-map-editor .mqteach-cell-0-12")
+        assert cell.inner_text().strip() != ""
+        cell.click()
+        page.wait_for_function(
+            "() => document.querySelector('.mqteach-map-editor .mqteach-cell-0-12')"
+            ".textContent.trim() === ''"
+        )
+
+
+def test_notebook_03_in_jupyterlab(page, lab_server):
+    with screenshot_on_failure(page, "notebook_03_jupyterlab"):
+        open_in_lab(page, lab_server, "03_exploration.ipynb")
+        check_exploration_lab(page, "JupyterLab")
+
+
+def test_notebook_04_in_voila(page, voila_server):
+    with screenshot_on_failure(page, "notebook_04_voila"):
+        open_in_voila(page, voila_server, "04_weights_and_tradeoffs.ipynb")
+        check_weights_explorer(page, "Voila")
+
+
+def test_notebook_03_in_voila(page, voila_server):
+    with screenshot_on_failure(page, "notebook_03_voila"):
+        open_in_voila(page, voila_server, "03_exploration.ipynb")
+        check_exploration_lab(page, "Voila")
