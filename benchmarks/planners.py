@@ -9,9 +9,10 @@ measured in the same run: the most likely path of the DP-optimal policy
 ``mqteach.most_likely_path``) for the same weights. Grid paths (DP, A*) are
 measured both ways: the MDP's sum of entered-cell penalties and the continuous
 integral along their cell-centre polyline; OMPL paths only by the integral (see
-:mod:`baselines.plan`). OMPL rows are the median over seeds 0..N-1 (iteration
-budgets: ``baselines.ompl_planners.DEFAULT_ITERATIONS``); OMPL times are the
-planner's own, without the ~0.05 s process start of ``isolate=True``.
+:mod:`baselines.plan`). OMPL rows are medians over seeds 0..N-1, column by column
+(iteration budgets: ``baselines.ompl_planners.DEFAULT_ITERATIONS``); OMPL times are
+the planner's own, without the ~0.05 s process start of ``isolate=True``; A* times
+are the best of 5 warm runs; the DP time is one value iteration plus the path.
 """
 
 from __future__ import annotations
@@ -68,7 +69,9 @@ def run(seeds: int = 3, weights=(0.5, 0.5)) -> list[dict]:
         )
     )
 
-    plan = astar(grid, w)
+    astar(grid, w)  # warm the grid's cached penalty and the move-sweep cache
+    plans = [astar(grid, w) for _ in range(5)]
+    plan = min(plans, key=lambda p: p.time)
     rows.append(
         _row(
             "A* (drift-free)",
@@ -80,7 +83,7 @@ def run(seeds: int = 3, weights=(0.5, 0.5)) -> list[dict]:
             w,
         )
     )
-    plan = astar(grid, (1, 0))
+    plan = min((astar(grid, (1, 0)) for _ in range(5)), key=lambda p: p.time)
     rows.append(
         _row(
             "A* (drift-free)",
@@ -122,16 +125,17 @@ def run(seeds: int = 3, weights=(0.5, 0.5)) -> list[dict]:
 
 
 def format_table(rows: list[dict]) -> str:
-    ref = rows[0]
+    ref, fast = rows[0], rows[1]  # the DP path; A* (weighted) for time
     head = (
-        f"{'method':<34} {'objective':<9} {'time s':>8} {'iters':>7} {'length':>7} "
+        f"{'method':<34} {'objective':<9} {'time s':>8} {'t/A*':>7} {'iters':>7} {'length':>7} "
         f"{'danger sum':>10} {'danger int':>10} {'w.cost':>7} {'len/DP':>6} {'dng/DP':>6}"
     )
     lines = [head, "-" * len(head)]
     for r in rows:
         grid_danger = "" if np.isnan(r["danger_grid"]) else f"{r['danger_grid']:.3f}"
         lines.append(
-            f"{r['method']:<34} {r['objective']:<9} {r['time']:>8.4f} {r['iterations']:>7.0f} "
+            f"{r['method']:<34} {r['objective']:<9} {r['time']:>8.4f} "
+            f"{r['time'] / fast['time']:>7.1f} {r['iterations']:>7.0f} "
             f"{r['length']:>7.3f} {grid_danger:>10} {r['danger']:>10.3f} {r['value']:>7.3f} "
             f"{r['length'] / ref['length']:>6.3f} {r['danger'] / ref['danger']:>6.3f}"
         )
@@ -144,7 +148,8 @@ def main(argv=None) -> int:
     parser.add_argument("--weights", type=float, nargs=2, default=(0.5, 0.5))
     args = parser.parse_args(argv)
     rows = run(args.seeds, tuple(args.weights))
-    print(f"Default map (wei_ni_2019), weights {tuple(args.weights)}; ratios against row 1.")
+    print(f"Default map (wei_ni_2019), weights {tuple(args.weights)}; len/DP, dng/DP: ratios")
+    print("to row 1 (the DP path); t/A*: time over A*'s (row 2), all measured in this run.")
     print("length in cells; danger sum: the MDP's entered-cell penalties (grid paths);")
     print("danger int: (1/h) int danger ds along the path; w.cost: weights . (length, danger int)")
     print(format_table(rows))
