@@ -6,7 +6,8 @@ For A* and each OMPL planner (objectives "length" and "weighted"): planning time
 iterations, path length, danger exposure, and their ratios to the reference
 measured in the same run: the most likely path of the DP-optimal policy
 (``mqteach.value_iteration`` with the default gamma, then
-``mqteach.most_likely_path``) for the same weights. Grid paths (DP, A*) are
+``mqteach.most_likely_path``) for the same weights; a second DP row with gamma 0.99
+separates the effect of discounting from that of the current. Grid paths (DP, A*) are
 measured both ways: the MDP's sum of entered-cell penalties and the continuous
 integral along their cell-centre polyline; OMPL paths only by the integral (see
 :mod:`baselines.plan`). OMPL rows are medians over seeds 0..N-1, column by column
@@ -52,22 +53,23 @@ def run(seeds: int = 3, weights=(0.5, 0.5)) -> list[dict]:
     rows = []
 
     mdp = grid.to_mdp()
-    t0 = time.perf_counter()
-    solution = mqteach.value_iteration(mdp, w)
-    states = mqteach.most_likely_path(mdp, solution.policy)
-    dp_time = time.perf_counter() - t0
-    cells = grid.cells[states]
-    rows.append(
-        _row(
-            f"DP (gamma {solution.gamma:g}) most likely path",
-            "weighted",
-            dp_time,
-            solution.sweeps,
-            grid_path_cost(grid, cells),
-            continuous_path_cost(world, (cells[:, ::-1] + 0.5) * world.cell_size),
-            w,
+    for gamma in (mqteach.DEFAULT_GAMMA, 0.99):
+        t0 = time.perf_counter()
+        solution = mqteach.value_iteration(mdp, w, gamma=gamma)
+        states = mqteach.most_likely_path(mdp, solution.policy)
+        dp_time = time.perf_counter() - t0
+        cells = grid.cells[states]
+        rows.append(
+            _row(
+                f"DP (gamma {gamma:g}) most likely path",
+                "weighted",
+                dp_time,
+                solution.sweeps,
+                grid_path_cost(grid, cells),
+                continuous_path_cost(world, (cells[:, ::-1] + 0.5) * world.cell_size),
+                w,
+            )
         )
-    )
 
     astar(grid, w)  # warm the grid's cached penalty and the move-sweep cache
     plans = [astar(grid, w) for _ in range(5)]
@@ -125,7 +127,7 @@ def run(seeds: int = 3, weights=(0.5, 0.5)) -> list[dict]:
 
 
 def format_table(rows: list[dict]) -> str:
-    ref, fast = rows[0], rows[1]  # the DP path; A* (weighted) for time
+    ref, fast = rows[0], rows[2]  # the DP path (default gamma); A* (weighted) for time
     head = (
         f"{'method':<34} {'objective':<9} {'time s':>8} {'t/A*':>7} {'iters':>7} {'length':>7} "
         f"{'danger sum':>10} {'danger int':>10} {'w.cost':>7} {'len/DP':>6} {'dng/DP':>6}"
@@ -149,7 +151,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     rows = run(args.seeds, tuple(args.weights))
     print(f"Default map (wei_ni_2019), weights {tuple(args.weights)}; len/DP, dng/DP: ratios")
-    print("to row 1 (the DP path); t/A*: time over A*'s (row 2), all measured in this run.")
+    print("to row 1 (the DP path); t/A*: time over A*'s (row 3), all measured in this run.")
     print("length in cells; danger sum: the MDP's entered-cell penalties (grid paths);")
     print("danger int: (1/h) int danger ds along the path; w.cost: weights . (length, danger int)")
     print(format_table(rows))
