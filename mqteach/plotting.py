@@ -211,6 +211,13 @@ def plot_map(grid: GridWorld, ax=None, drift: bool = True, labels: bool = True):
     return fig
 
 
+def cell_squares(grid: GridWorld, states) -> np.ndarray:
+    """(n, 4, 2) the corners (x, y) of the cells of ``states``, for a PolyCollection."""
+    cells = grid.cells[np.asarray(states, dtype=np.int64)]
+    corners = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], dtype=float)
+    return cells[:, None, ::-1] + corners[None]
+
+
 def _cell_square(cell, **kwargs):
     from matplotlib.patches import Rectangle
 
@@ -256,6 +263,11 @@ def path_xy(grid: GridWorld, path, cell_size: float = 1.0) -> np.ndarray:
     )
 
 
+def path_shift(i: int, n: int) -> float:
+    """The small diagonal offset of the i-th of n overlaid paths (so each stays visible)."""
+    return 0.12 * (i - (n - 1) / 2) / max(n - 1, 1) if n > 1 else 0.0
+
+
 def plot_paths(grid: GridWorld, paths: Mapping, ax=None, cell_size: float = 1.0):
     """Paths of several methods over the map, one colour each, with a legend.
 
@@ -278,8 +290,7 @@ def plot_paths(grid: GridWorld, paths: Mapping, ax=None, cell_size: float = 1.0)
             reason = getattr(path, "reason", "")
             ax.plot([], [], color=color, linestyle=":", label=f"{label}: no path {reason}".strip())
             continue
-        # Offset overlapping paths a little so each stays visible.
-        shift = 0.12 * (i - (n - 1) / 2) / max(n - 1, 1) if n > 1 else 0.0
+        shift = path_shift(i, n)
         (line,) = ax.plot(
             xy[:, 0] + shift,
             xy[:, 1] + shift,
@@ -369,12 +380,11 @@ def plot_policy(grid: GridWorld, policy, ax=None, optimal=None):
         zorder=3,
     )
     if optimal is not None:
-        from matplotlib.collections import PatchCollection
+        from matplotlib.collections import PolyCollection
 
-        squares = [_cell_square(grid.cells[s]) for s in np.flatnonzero(wrong)]
         ax.add_collection(
-            PatchCollection(
-                squares,
+            PolyCollection(
+                cell_squares(grid, np.flatnonzero(wrong)),
                 facecolor="none",
                 edgecolor=WRONG_COLOR,
                 linewidth=1.2,

@@ -122,6 +122,13 @@ class FigureImage:
         self._background = self.canvas.copy_from_bbox(self.figure.bbox)
         self.blit()
 
+    def set_dynamic(self, dynamic) -> None:
+        """Replace the dynamic artists (e.g. after recreating a legend) without
+        redrawing the background; they must not be part of it."""
+        self._dynamic = list(dynamic)
+        for a in self._dynamic:
+            a.set_animated(True)
+
     def blit(self) -> None:
         if self._background is None:
             self.render()

@@ -16,7 +16,7 @@ from .. import plotting
 from ..dp import DEFAULT_GAMMA, policy_evaluation, value_iteration
 from ..gridworld import GridWorld
 from ..paths import most_likely_path
-from ._common import Debouncer, FigureImage, message_html, number_html
+from ._common import Debouncer, FigureImage, find, message_html, number_html
 
 LAB_STRATEGIES = ("epsilon-greedy", "adaptive-epsilon", "softmax", "roulette", "greedy")
 # (epsilon, epsilon decay, tau, tau decay) set when a strategy is chosen: the
@@ -192,7 +192,7 @@ class ExplorationLab:
         )
         self.widget.add_class("mqteach-exploration-lab")
         self._apply_preset(strategy)
-        self._first_layout = True
+        self._map_artists = None
         self._retrain()
 
     def _repr_mimebundle_(self, **kwargs):
@@ -332,8 +332,9 @@ class ExplorationLab:
         self.message.value = message_html(f"{name} could not train: {err}.{hint}", "error")
         self.value_label.value = ""
         self.readout.value = ""
-        self._clear()
+        self._clear_curves()
         self._ax_explore.set_axis_off()
+        self._ax_curve.set_axis_off()
         self._ax_curve.text(
             0.5,
             0.5,
@@ -342,11 +343,16 @@ class ExplorationLab:
             va="center",
             transform=self._ax_curve.transAxes,
         )
-        self.plot.render()
+        if self._map_artists is not None:
+            for a in self._map_artists():
+                a.set_visible(False)
+            self._legend.set_visible(False)
+            self._ax_policy.set_title("", fontsize=9)
+        self.plot.blit()
 
-    def _clear(self) -> None:
-        for ax in (self._ax_curve, self._ax_explore, self._ax_policy, self._ax_path):
-            ax.clear()
+    def _clear_curves(self) -> None:
+        self._ax_curve.clear()
+        self._ax_explore.clear()
         # Clearing resets what twinx set up: a transparent patch, ticks on the right.
         twin = self._ax_explore
         twin.patch.set_visible(False)
@@ -354,9 +360,55 @@ class ExplorationLab:
         twin.yaxis.set_label_position("right")
         twin.xaxis.set_visible(False)
 
+    # The two map panels keep their map, grid and ticks as a stored background;
+    # only the arrows, the red marks, the paths, the legend, the titles and the
+    # whole learning-curve panel are drawn again on each retrain.
+    def _build_maps(self, optimal, opt_path) -> None:
+        grid = self.grid
+        start = np.array([grid.state_of[grid.start]])
+        plotting.plot_map(grid, ax=self._ax_policy, drift=False)
+        plotting.plot_policy(
+            grid,
+            np.zeros(grid.n_states, dtype=np.int64),
+            ax=self._ax_policy,
+            optimal=optimal.optimal_actions,
+        )
+        self._arrows = find(self._ax_policy, "policy")
+        self._marks = find(self._ax_policy, "policy-wrong")
+        plotting.plot_map(grid, ax=self._ax_path)
+        plotting.plot_paths(grid, {"learned": start, "optimal": opt_path}, ax=self._ax_path)
+        self._lines = [find(self._ax_path, "path:learned"), find(self._ax_path, "path:optimal")]
+        self._ends = [a for a in self._ax_path.lines if a.get_gid() is None][-2:]
+        self._ax_path.set_title("most likely paths", fontsize=9)
+        self._ax_policy.set_title("a title of typical height", fontsize=9)
+        self._ax_curve.set_title("a title of typical height", fontsize=9)
+        self._ax_curve.set_xlabel("episode")
+        self._ax_curve.set_ylabel("steps per episode")
+        self._ax_explore.set_ylabel("tau")
+        self.plot.figure.get_layout_engine().set(w_pad=0.08, wspace=0.05)
+        self.plot.layout_once()
+        self._legend = self._ax_path.get_legend()
+        self.plot.freeze(self._dynamic_artists())
+        self._map_artists = lambda: [self._arrows, self._marks, *self._lines, *self._ends]
+
+    def _dynamic_artists(self):
+        return [
+            self._ax_curve,
+            self._ax_explore,
+            self._arrows,
+            self._marks,
+            self._ax_policy.title,
+            *self._lines,
+            *self._ends,
+            self._legend,
+        ]
+
     def _draw(self, results, steps, optimal, opt_steps, opt_path) -> None:
         grid, name = self.grid, self.strategy.value
-        self._clear()
+        if self._map_artists is None:
+            self._build_maps(optimal, opt_path)
+        self._clear_curves()
+        self._ax_curve.set_axis_on()
         plotting.plot_learning_curves(
             {name: steps}, ax=self._ax_curve, optimal=opt_steps if np.isfinite(opt_steps) else None
         )
@@ -371,19 +423,42 @@ class ExplorationLab:
             self._ax_explore.set_ylabel(param, color="#555555")
             if name == "softmax":
                 self._ax_explore.set_yscale("log")
+            else:
+                self._ax_explore.set_ylim(0.0, max(1.1 * float(np.nanmax(explore)), 1e-3))
         else:
             self._ax_explore.set_yticks([])
         self._ax_curve.set_title(f"{name}: steps per episode", fontsize=9)
-        first = results[0]
-        plotting.plot_policy(
-            grid, first.policy, ax=self._ax_policy, optimal=optimal.optimal_actions
+        # The policy panel: arrows along run 1's greedy actions, red where not optimal.
+        policy = results[0].policy
+        states, _, uv = plotting.policy_arrows(grid, policy)
+        wrong = plotting.wrong_states(grid, policy, optimal.optimal_actions)
+        self._arrows.set_UVC(uv[:, 0], uv[:, 1])
+        self._arrows.set_facecolor(
+            np.where(wrong[states], plotting.WRONG_COLOR, plotting.ARROW_COLOR).tolist()
         )
+        self._marks.set_verts(plotting.cell_squares(grid, np.flatnonzero(wrong)))
         self._ax_policy.set_title(
-            f"greedy policy of run 1: {self._ax_policy.get_title()}", fontsize=9
+            f"greedy policy of run 1: {int(wrong.sum())} of {len(states)} cells not optimal (red)",
+            fontsize=9,
         )
-        plotting.plot_paths(grid, {name: self._path, "optimal": opt_path}, ax=self._ax_path)
-        self._ax_path.set_title("most likely paths", fontsize=9)
-        if self._first_layout:
-            self.plot.layout_once()
-            self._first_layout = False
-        self.plot.render()
+        # The path panel: the learned and the optimal most likely paths, a new legend.
+        paths = {name: self._path, "optimal": opt_path}
+        colors = plotting.colors_for(paths)
+        for i, ((label, path), line, end) in enumerate(
+            zip(paths.items(), self._lines, self._ends, strict=True)
+        ):
+            xy = plotting.path_xy(grid, path) + plotting.path_shift(i, len(paths))
+            line.set_data(xy[:, 0], xy[:, 1])
+            end.set_data([xy[-1, 0]], [xy[-1, 1]])
+            line.set_color(colors[label])
+            end.set_color(colors[label])
+            line.set_label(f"{label} ({len(xy) - 1} steps)")
+            line.set_gid(f"path:{label}")
+        for a in self._map_artists():
+            a.set_visible(True)
+        self._legend.remove()
+        self._legend = self._ax_path.legend(
+            handles=self._lines, loc="upper right", fontsize=7, framealpha=0.85
+        )
+        self.plot.set_dynamic(self._dynamic_artists())
+        self.plot.blit()
