@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import importlib.util
 import sys
 
 from .currents import CURRENTS
@@ -114,10 +115,18 @@ def run(args) -> int:
         )
         return 2
     world = ContinuousWorld.from_grid(mqteach.maps.wei_ni_2019())
+    include = tuple(dict.fromkeys(args.controllers))
+    if "OMPL" in include and importlib.util.find_spec("ompl") is None:
+        if args.controllers != list(DEFAULT_LINEUP):
+            print("mqteach drift: OMPL was asked for but is not installed here", file=sys.stderr)
+            return 2
+        # OMPL has wheels only for some platforms: the default lineup goes on without it.
+        print("note: OMPL is not installed here; running without the OMPL plan", file=sys.stderr)
+        include = tuple(c for c in include if c != "OMPL")
     lineup = Lineup(
         world,
         args.current,
-        include=tuple(dict.fromkeys(args.controllers)),
+        include=include,
         weights=args.weights,
         episodes=args.episodes,
     )
@@ -150,7 +159,7 @@ def run(args) -> int:
 
         strength = max(args.strength)
         ctrls = lineup(strength)
-        pair = [ctrls[args.controllers[0]], ctrls[args.controllers[-1]]]
+        pair = [ctrls[include[0]], ctrls[include[-1]]]
         water = make_current(args.current, world, strength, seed=0)
         anim = side_by_side(
             world, water, pair, seed=0, max_frames=90, time_limit=args.time_limit, dpi=60
