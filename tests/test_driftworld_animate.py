@@ -14,6 +14,8 @@ from mqteach.driftworld.evaluate import evaluate, summarise
 from mqteach.driftworld.figures import plot_current, plot_episodes, plot_sweep
 
 pytest.importorskip("matplotlib")
+# Animations inspected frame by frame are never rendered in full, on purpose.
+pytestmark = pytest.mark.filterwarnings("ignore:Animation was deleted without rendering")
 
 
 @pytest.fixture(scope="module")
@@ -53,7 +55,6 @@ def test_animation_frames_follow_the_episodes(setup):
     q = anim.artists["arrows"][0]
     np.testing.assert_allclose(q.U, water.field(X, Y, t_last)[0].ravel())
     assert not np.allclose(q.U, water.field(X, Y, 0.0)[0].ravel())
-    anim._draw_was_started = True  # not saved on purpose: no "deleted without rendering"
 
 
 def test_max_frames_and_gif(setup, tmp_path):

@@ -127,6 +127,16 @@ def test_lineup_trains_for_the_current(world):
     assert lineup(0.3)["softmax"].Q is ctrls["softmax"].Q  # trained once per strength
 
 
+def test_lineup_follows_a_reproducible_ompl_plan(world):
+    pytest.importorskip("ompl")
+    pytest.importorskip("baselines.ompl_planners")
+    a = Lineup(world, "vortex", include=("OMPL",))(0.5)["OMPL"]
+    b = Lineup(world, "vortex", include=("OMPL",))(0.5)["OMPL"]
+    np.testing.assert_array_equal(a.waypoints, b.waypoints)  # seeded, iteration-bounded
+    np.testing.assert_allclose(a.waypoints[0], world.start)
+    assert np.hypot(*(a.waypoints[-1] - world.goal)) <= world.goal_radius
+
+
 def test_cli_prints_the_table(capsys):
     code = main(
         ["drift", "--current", "uniform", "--strength", "0.2", "--seeds", "2",
