@@ -207,18 +207,38 @@ def teardown_module(module):
 # --------------------------------------------------------------------- the pages
 def open_in_lab(page, server, notebook: str) -> None:
     base, token = server
-    page.goto(f"{base}/lab/tree/{notebook}?token={token}")
+    # A workspace of its own, reset: no tab of an earlier test is restored beside it.
+    workspace = notebook.split(".")[0]
+    page.goto(f"{base}/lab/workspaces/{workspace}/tree/{notebook}?reset&token={token}")
     # The execution indicator reads idle before the kernel exists: wait for both.
     page.wait_for_function(
         """() => {
-            const k = document.querySelector('.jp-NotebookPanel-toolbar .jp-KernelName');
-            const idle = document.querySelector('.jp-Notebook-ExecutionIndicator[data-status=idle]');
+            const panel = document.querySelector('.jp-NotebookPanel:not(.lm-mod-hidden)');
+            if (!panel) return false;
+            const k = panel.querySelector('.jp-NotebookPanel-toolbar .jp-KernelName');
+            const idle = panel.querySelector('.jp-Notebook-ExecutionIndicator[data-status=idle]');
             return k && /Python/.test(k.textContent) && idle;
         }""",
         timeout=BOOT_TIMEOUT * 1000,
     )
     page.click(".lm-MenuBar-item:has-text('Run')")
     page.click(".lm-Menu-item[data-command='runmenu:run-all']")
+
+
+def stop_kernels(server) -> None:
+    """Shut down every kernel of the Lab server (frees the shared cores for the next test)."""
+    base, token = server
+    headers = {"Authorization": f"token {token}"}
+    with urllib.request.urlopen(
+        urllib.request.Request(f"{base}/api/kernels", headers=headers)
+    ) as r:
+        kernels = json.load(r)
+    for k in kernels:
+        req = urllib.request.Request(
+            f"{base}/api/kernels/{k['id']}", method="DELETE", headers=headers
+        )
+        with contextlib.suppress(OSError):
+            urllib.request.urlopen(req).close()
 
 
 def open_in_voila(page, server, notebook: str) -> None:
@@ -346,7 +366,14 @@ def check_exploration_lab(page, where: str) -> None:
 
 
 # -------------------------------------------------------------------- the tests
-def test_notebook_04_in_jupyterlab(page, lab_server):
+@pytest.fixture()
+def lab(lab_server):
+    yield lab_server
+    stop_kernels(lab_server)
+
+
+def test_notebook_04_in_jupyterlab(page, lab):
+    lab_server = lab
     with screenshot_on_failure(page, "notebook_04_jupyterlab"):
         open_in_lab(page, lab_server, "04_weights_and_tradeoffs.ipynb")
         # The last cell's report appears only if every cell before it ran without error.
@@ -364,7 +391,8 @@ def test_notebook_04_in_jupyterlab(page, lab_server):
         )
 
 
-def test_notebook_03_in_jupyterlab(page, lab_server):
+def test_notebook_03_in_jupyterlab(page, lab):
+    lab_server = lab
     with screenshot_on_failure(page, "notebook_03_jupyterlab"):
         open_in_lab(page, lab_server, "03_exploration.ipynb")
         check_exploration_lab(page, "JupyterLab")
