@@ -68,17 +68,18 @@ def color_of(label: str) -> str:
 
 
 def colors_for(labels) -> dict[str, str]:
-    """:func:`color_of` for several labels at once, with the labels that name no
-    strategy kept apart: one that would share another's colour gets the next free
-    extra colour (in the order given)."""
+    """:func:`color_of` for several labels at once, kept apart: a label that is not
+    itself a strategy name and would share a colour already used in this call gets
+    the next free extra colour (in the order given). So "optimal, w = 0" keeps
+    black and "optimal, w = 0.5" after it gets its own colour."""
     out: dict[str, str] = {}
     used = set()
     for label in labels:
         color = color_of(label)
-        if color in _EXTRA_COLORS and color in used:
+        if label not in STRATEGY_COLORS and color in used:
             free = [c for c in _EXTRA_COLORS if c not in used]
             if free:
-                start = _EXTRA_COLORS.index(color)
+                start = _EXTRA_COLORS.index(color) if color in _EXTRA_COLORS else 0
                 color = min(
                     free, key=lambda c: (_EXTRA_COLORS.index(c) - start) % len(_EXTRA_COLORS)
                 )

@@ -70,6 +70,9 @@ def test_color_of_resolves_prefixes_longest_first_and_is_stable():
     colors = P.colors_for(labels)
     assert len(set(colors.values())) == len(labels)  # distinct within one figure
     assert colors["softmax"] == P.STRATEGY_COLORS["softmax"]
+    colors = P.colors_for(["optimal, w = 0", "optimal, w = 0.5", "optimal"])
+    assert colors["optimal, w = 0"] == colors["optimal"] == P.STRATEGY_COLORS["optimal"]
+    assert colors["optimal, w = 0.5"] not in P.STRATEGY_COLORS.values()
 
 
 def test_curves_and_paths_use_the_strategy_colors(small):
