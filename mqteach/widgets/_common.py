@@ -14,6 +14,7 @@ from __future__ import annotations
 import asyncio
 import html
 import io
+import time
 
 import numpy as np
 
@@ -36,6 +37,7 @@ class Debouncer:
         self.max_wait = float(max_wait)
         self.pending = False
         self.runs = 0
+        self.last_seconds = float("nan")  # how long the last run of fn took
         self._handle = None
         self._first = 0.0
         self._running = False
@@ -55,6 +57,11 @@ class Debouncer:
             self._handle.cancel()
         self._handle = loop.call_at(min(now + self.delay, self._first + self.max_wait), self.flush)
 
+    def run_now(self) -> None:
+        """Run ``fn`` now (a pending request is served by this run)."""
+        self.pending = True
+        self.flush()
+
     def flush(self) -> bool:
         """Run ``fn`` if a request is pending; return whether it ran."""
         if self._handle is not None:
@@ -64,11 +71,13 @@ class Debouncer:
             return False
         self.pending = False
         self._running = True
+        t0 = time.perf_counter()
         try:
             self.fn()
         finally:
             self._running = False
             self.runs += 1
+            self.last_seconds = time.perf_counter() - t0
         if self.pending:  # a request arrived while fn ran (it changed a control)
             self.request()
         return True

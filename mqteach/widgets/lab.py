@@ -193,12 +193,17 @@ class ExplorationLab:
         self.widget.add_class("mqteach-exploration-lab")
         self._apply_preset(strategy)
         self._map_artists = None
-        self._retrain()
+        self._debouncer.run_now()
 
     def _repr_mimebundle_(self, **kwargs):
         return self.widget._repr_mimebundle_(**kwargs)
 
     # --------------------------------------------------------------- readouts
+    @property
+    def update_seconds(self) -> float:
+        """Seconds the last retrain and redraw took in the kernel (library time plus drawing)."""
+        return self._debouncer.last_seconds
+
     def flush(self) -> None:
         self._debouncer.flush()
 
@@ -275,6 +280,9 @@ class ExplorationLab:
         from ..learner import train
 
         self._results = None
+        # Sent at once (the comm does not wait for the kernel to be idle): a long
+        # retrain shows that it is running.
+        self.message.value = message_html("training …")
         try:
             args = self.settings()
             optimal, opt_steps, opt_path = self._optimal(args["gamma"])

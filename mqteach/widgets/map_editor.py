@@ -138,12 +138,17 @@ class MapEditor:
         self.reset_button.on_click(lambda _b: self.reset())
         self._policy_by_cell: dict[tuple[int, int], int] = {}
         self.changed = 0
-        self._solve_and_draw()
+        self._debouncer.run_now()
 
     def _repr_mimebundle_(self, **kwargs):
         return self.widget._repr_mimebundle_(**kwargs)
 
     # --------------------------------------------------------------- readouts
+    @property
+    def update_seconds(self) -> float:
+        """Seconds the last re-solve and redraw took in the kernel (library time plus drawing)."""
+        return self._debouncer.last_seconds
+
     def flush(self) -> None:
         self._debouncer.flush()
 
@@ -203,7 +208,7 @@ class MapEditor:
                 skipped.append((kind, str(err)))
                 continue
             self._grid = new_grid
-            self._solve_and_draw()
+            self._debouncer.run_now()
             if skipped:
                 why = "; ".join(f"not {_name(k)}: {e}" for k, e in skipped)
                 self.message.value = message_html(
@@ -216,7 +221,7 @@ class MapEditor:
     def reset(self) -> None:
         """Back to the map the editor started with."""
         self._grid = self.original
-        self._solve_and_draw()
+        self._debouncer.run_now()
 
     # ---------------------------------------------------------------- drawing
     def _solve_and_draw(self) -> None:

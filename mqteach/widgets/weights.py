@@ -98,13 +98,18 @@ class WeightsExplorer:
             ]
         )
         self.widget.add_class("mqteach-weights-explorer")
-        self._update()
+        self._debouncer.run_now()
 
     # ------------------------------------------------------------------ display
     def _repr_mimebundle_(self, **kwargs):
         return self.widget._repr_mimebundle_(**kwargs)
 
     # ----------------------------------------------------------------- readouts
+    @property
+    def update_seconds(self) -> float:
+        """Seconds the last redraw took in the kernel (library time plus drawing)."""
+        return self._debouncer.last_seconds
+
     def flush(self) -> None:
         """Run a pending redraw now (notebook cells call it through the attributes)."""
         self._debouncer.flush()
