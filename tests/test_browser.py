@@ -336,13 +336,15 @@ def check_weights_explorer(page, where: str) -> None:
     assert shown_number(page, EXPLORER) == pytest.approx(explorer_sof(w), abs=6e-5)
 
 
-def lab_mean_steps(seed: int) -> float:
+def lab_mean_steps(seed: int, alpha: float = 0.5) -> float:
     """What the lab shows for its defaults (softmax, 1000 episodes, one run): the
     mean steps of the last 100 episodes, seeds spawned as run_experiment does."""
     child = np.random.SeedSequence(seed).spawn(1)[0]
     run_seed = int(child.generate_state(1, np.uint64)[0])
     grid = mqteach.maps.wei_ni_2019()
-    r = train(grid, weights=(0.5, 0.5), strategy="softmax", episodes=1000, seed=run_seed)
+    r = train(
+        grid, weights=(0.5, 0.5), strategy="softmax", episodes=1000, alpha=alpha, seed=run_seed
+    )
     return float(r.steps[-100:].mean())
 
 
@@ -362,7 +364,37 @@ def check_exploration_lab(page, where: str) -> None:
         m = page.evaluate("() => window.__mq")
         times.append((m["tImg"] - m["t0"]) / 1000)
         assert wait_number(page, LAB, expected, 6e-3) == pytest.approx(expected, abs=6e-3)
+    # A slider: alpha one step up (0.50 -> 0.51), seed 3 kept.
+    alpha = page.locator(f"{LAB} .widget-slider").filter(has_text="alpha")
+    expected = lab_mean_steps(3, alpha=0.51)
+    watch(page, LAB)
+    alpha.locator(".noUi-handle").focus()
+    page.keyboard.press("ArrowRight")
+    page.wait_for_function("() => window.__mq.tImg !== null")
+    m = page.evaluate("() => window.__mq")
+    times.append((m["tImg"] - m["t0"]) / 1000)
+    assert float(alpha.locator(".widget-readout").inner_text()) == pytest.approx(0.51)
+    assert wait_number(page, LAB, expected, 6e-3) == pytest.approx(expected, abs=6e-3)
     LATENCIES[f"{where}: retrain 1000 episodes -> redrawn plot"] = times
+
+
+def check_map_editor(page) -> None:
+    """A click on a cell of the path turns it into an obstacle (no arrow) and the
+    SOF shown becomes the library's value for the edited map."""
+    grid = mqteach.maps.wei_ni_2019().with_cell((0, 12), "#")
+    mdp = grid.to_mdp()
+    sol = mqteach.value_iteration(mdp, (0.5, 0.5))
+    expected = float(sol.weights @ sol.start_value(mdp))
+    cell = page.locator(".mqteach-map-editor .mqteach-cell-0-12")
+    assert cell.inner_text().strip() != ""
+    cell.click()
+    page.wait_for_function(
+        "() => document.querySelector('.mqteach-map-editor .mqteach-cell-0-12')"
+        ".textContent.trim() === ''"
+    )
+    assert wait_number(page, ".mqteach-map-editor", expected, 6e-5) == pytest.approx(
+        expected, abs=6e-5
+    )
 
 
 # -------------------------------------------------------------------- the tests
@@ -381,14 +413,7 @@ def test_notebook_04_in_jupyterlab(page, lab):
             timeout=RUN_TIMEOUT
         )
         check_weights_explorer(page, "JupyterLab")
-        # The map editor answers a click: the cell on the path becomes an obstacle.
-        cell = page.locator(".mqteach-map-editor .mqteach-cell-0-12")
-        assert cell.inner_text().strip() != ""
-        cell.click()
-        page.wait_for_function(
-            "() => document.querySelector('.mqteach-map-editor .mqteach-cell-0-12')"
-            ".textContent.trim() === ''"
-        )
+        check_map_editor(page)
 
 
 def test_notebook_03_in_jupyterlab(page, lab):
@@ -402,6 +427,7 @@ def test_notebook_04_in_voila(page, voila_server):
     with screenshot_on_failure(page, "notebook_04_voila"):
         open_in_voila(page, voila_server, "04_weights_and_tradeoffs.ipynb")
         check_weights_explorer(page, "Voila")
+        check_map_editor(page)
 
 
 def test_notebook_03_in_voila(page, voila_server):
