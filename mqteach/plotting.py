@@ -491,7 +491,7 @@ def plot_learning_curves(
     array (a single (episodes,) run is allowed) with a shaded band (see
     :func:`curve_band`). ``last=200`` shows only the last 200 episodes (so the
     y axis fits them); ``optimal`` draws a dashed reference line (e.g. the
-    optimal episode length)."""
+    optimal episode length; not drawn if infinite)."""
     if not isinstance(curves, Mapping):
         raise TypeError(
             f"curves must be a dict mapping labels to (runs, episodes) arrays, "
@@ -520,7 +520,7 @@ def plot_learning_curves(
             label=f"{label} ({n_runs} run{'s' if n_runs != 1 else ''})",
             gid=f"mean:{label}",
         )
-    if optimal is not None:
+    if optimal is not None and np.isfinite(optimal):  # inf: the optimum never arrives
         ax.axhline(
             float(optimal),
             color=STRATEGY_COLORS["optimal"],

@@ -299,6 +299,8 @@ def test_iqr_band_and_last_zoom():
     assert "7 runs" in line.get_label()
     single = P.curve_band(runs[0])
     np.testing.assert_allclose(single[1], single[2])
+    ax = P.plot_learning_curves({"softmax": runs}, optimal=float("inf")).axes[0]
+    assert not any(a.get_gid() == "optimal" for a in ax.get_children())  # never arrives
     with pytest.raises(ValueError, match="band must be"):
         P.curve_band(runs, band="sem")
     with pytest.raises(ValueError, match="last must be"):
