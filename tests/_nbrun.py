@@ -30,8 +30,9 @@ def solutions_for(stem: str) -> dict[str, str]:
     return runpy.run_path(str(path))["SOLUTIONS"] if path.exists() else {}
 
 
-def execute(path: Path, solved: bool = False, timeout: int = 900, python: str | None = None):
-    """Run the notebook; return (executed notebook, scores dict)."""
+def execute(path: Path, solved: bool = False, timeout: int = 900, kernel_name: str = "python3"):
+    """Run the notebook in a fresh kernel (``kernel_name``, a Jupyter kernelspec);
+    return (executed notebook, scores dict)."""
     nb = nbformat.read(path, as_version=4)
     if solved:
         tags = answer_tags(nb)
@@ -43,20 +44,8 @@ def execute(path: Path, solved: bool = False, timeout: int = 900, python: str | 
             f"print({SCORE_MARK!r} + json.dumps(_mx.summary()))"
         )
     )
-    kwargs = {
-        "timeout": timeout,
-        "kernel_name": "python3",
-        "resources": {"metadata": {"path": str(path.parent)}},
-    }
-    client = NotebookClient(nb, **kwargs)
-    if python is not None:
-        from jupyter_client.manager import KernelManager
-
-        km = KernelManager(
-            kernel_cmd=[python, "-m", "ipykernel_launcher", "-f", "{connection_file}"]
-        )
-        client = NotebookClient(nb, km=km, **kwargs)
-    client.execute()
+    resources = {"metadata": {"path": str(path.parent)}}
+    NotebookClient(nb, timeout=timeout, kernel_name=kernel_name, resources=resources).execute()
     scores = {}
     for out in nb.cells[-1].get("outputs", []):
         text = out.get("text", "")

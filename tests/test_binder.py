@@ -14,6 +14,7 @@ from _nbrun import execute
 
 ROOT = Path(__file__).resolve().parents[1]
 BINDER = ROOT / "binder"
+KERNEL = "mqteach-binder-test"
 
 
 def _name(requirement: str) -> str:
@@ -50,14 +51,22 @@ def binder_env(tmp_path_factory):
     # on Python 3.11 only, so provide the build backend the way repo2docker's image has it.
     subprocess.run(pip + ["setuptools>=77", "wheel"], check=True)
     subprocess.run(["bash", str(BINDER / "postBuild")], cwd=ROOT, env=env, check=True)
-    return py
+    # A kernelspec for the venv's own Python, found through JUPYTER_PATH.
+    subprocess.run(
+        [str(py), "-m", "ipykernel", "install", "--prefix", str(venv), "--name", KERNEL],
+        check=True,
+        capture_output=True,
+    )
+    return py, venv / "share" / "jupyter"
 
 
 @pytest.mark.slow
 @pytest.mark.xdist_group("binder")
-def test_every_notebook_runs_in_the_binder_environment(binder_env):
+def test_every_notebook_runs_in_the_binder_environment(binder_env, monkeypatch):
+    py, jupyter_path = binder_env
+    monkeypatch.setenv("JUPYTER_PATH", str(jupyter_path))
     probe = subprocess.run(
-        [str(binder_env), "-c", "import mqteach, sys; print(mqteach.__file__)"],
+        [str(py), "-c", "import mqteach, sys; print(mqteach.__file__)"],
         capture_output=True,
         text=True,
         check=True,
@@ -66,4 +75,4 @@ def test_every_notebook_runs_in_the_binder_environment(binder_env):
     notebooks = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
     assert notebooks
     for path in notebooks:
-        execute(path, python=str(binder_env))
+        execute(path, kernel_name=KERNEL)
