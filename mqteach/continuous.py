@@ -12,11 +12,13 @@ grid's border is a wall.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
 from ._checks import check_nonnegative
 from .gridworld import GridWorld
+from .rewards import safety_penalty
 
 
 @dataclass(frozen=True)
@@ -128,15 +130,28 @@ class ContinuousWorld:
         return self.clearance(x, y) > radius
 
     def danger(self, x, y):
-        """The continuous safety penalty at (x, y): the grid's formula with metric
-        distances to the zones' rectangles (see :mod:`mqteach.rewards`)."""
+        """The continuous safety penalty at (x, y): the grid's penalty field of
+        :mod:`mqteach.rewards`, interpolated bilinearly between cell centres (and held
+        constant beyond the outer centres). At every cell centre it equals
+        ``grid.penalty`` exactly, so a continuous path is scored on the field the grid
+        policies were trained on; between centres it is continuous."""
         x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
-        reach = self.danger_radius + self.cell_size
-        p = np.zeros(np.broadcast(x, y).shape)
-        for zone in self.zones:
-            d = zone.rect.distance(x, y)
-            p = np.maximum(p, zone.level * np.clip(1.0 - d / reach, 0.0, None))
-        return p
+        field = self._penalty_field
+        H, W = field.shape
+        u = np.clip(x / self.cell_size - 0.5, 0.0, W - 1.0)  # column coordinate of centres
+        v = np.clip(y / self.cell_size - 0.5, 0.0, H - 1.0)
+        c0 = np.minimum(np.floor(u).astype(int), max(W - 2, 0))
+        r0 = np.minimum(np.floor(v).astype(int), max(H - 2, 0))
+        c1, r1 = np.minimum(c0 + 1, W - 1), np.minimum(r0 + 1, H - 1)
+        fu, fv = u - c0, v - r0
+        top = field[r0, c0] * (1 - fu) + field[r0, c1] * fu
+        bottom = field[r1, c0] * (1 - fu) + field[r1, c1] * fu
+        return top * (1 - fv) + bottom * fv
+
+    @cached_property
+    def _penalty_field(self) -> np.ndarray:
+        # The formula everywhere, obstacles included, so values near walls stay smooth.
+        return safety_penalty(self.grid.danger, self.grid.danger_radius)
 
     def in_zone(self, x, y):
         """The danger level of the zone containing (x, y), 0 outside every zone."""

@@ -56,10 +56,11 @@ def test_continuous_cost_of_known_segments():
     np.testing.assert_allclose(
         continuous_path_cost(big, [(0.5, 0.5), (6.5, 0.5)]), [-3.0, 0.0], atol=1e-12
     )
-    # inside the level-3 core cells (row 4, cols 11): danger is exactly 3 there
-    a, b = (11.1, 4.5), (11.9, 4.5)
-    assert float(WORLD.danger(*a)) == 3.0 and float(WORLD.danger(*b)) == 3.0
-    np.testing.assert_allclose(continuous_path_cost(WORLD, [a, b]), [-0.8, -2.4], rtol=1e-9)
+    # from the centre of the level-3 core cell (4, 11) to that of (4, 12) (penalty 2):
+    # the field is linear between centres, so the integral is 1 m x (3 + 2) / 2
+    a, b = (11.5, 4.5), (12.5, 4.5)
+    assert float(WORLD.danger(*a)) == 3.0 and float(WORLD.danger(*b)) == 2.0
+    np.testing.assert_allclose(continuous_path_cost(WORLD, [a, b]), [-1.0, -2.5], rtol=1e-9)
 
 
 def test_continuous_cost_matches_a_dense_riemann_sum():
@@ -81,11 +82,10 @@ def test_grid_and_continuous_measures_agree_on_a_straight_run_in_constant_danger
     world = ContinuousWorld.from_grid(grid)
     # cells 1-4 have level 3 and the goal cell 0 (radius 0): the grid pays 3 x 4
     np.testing.assert_allclose(grid_path_cost(grid, [(0, c) for c in range(6)]), [-5, -12])
-    # the integral pays 3 per metre over the 4 m of the level-3 cells, and the ramp
-    # 3 (1 - d / 1) (reach: radius 0 + one cell) over the first and last half-cells:
-    # 12 + 2 * int_0^0.5 3 (1 - d) dd = 12 + 2 * 3 * (0.5 - 0.125) = 14.25
+    # the field interpolates the penalties (0, 3, 3, 3, 3, 0) between cell centres: a
+    # ramp 0 -> 3 over the first metre (1.5), 3 m at 3 (9), a ramp down (1.5): 12, as the grid
     cost = continuous_path_cost(world, [(0.5, 0.5), (5.5, 0.5)])
-    np.testing.assert_allclose(cost, [-5.0, -14.25], rtol=1e-9)
+    np.testing.assert_allclose(cost, [-5.0, -12.0], rtol=1e-9)
 
 
 @settings(max_examples=400, deadline=None)
