@@ -91,13 +91,10 @@ class DriftGridEnv(gym.Env):
 
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
-        start = self.mdp.start
-        if isinstance(start, int):
-            self.state = start
-        else:
-            self.state = int(self.np_random.choice(self.mdp.n_states, p=start))
+        start = self.mdp.start_distribution
+        self.state = int(self.np_random.choice(self.mdp.n_states, p=start))
         self.steps = 0
-        return self.state, {"prob": 1.0}
+        return self.state, {"prob": float(start[self.state])}
 
     def step(self, action):
         if self.state is None:

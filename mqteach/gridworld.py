@@ -322,12 +322,8 @@ class GridWorld:
     def to_mdp(self) -> MOMDP:
         """The explicit MOMDP (dense P and expected R) built from :attr:`outcomes`."""
         out = self.outcomes
-        S, A, K = out.next_state.shape
-        P = np.zeros((S, A, S))
-        s_idx, a_idx = np.indices((S, A))
-        for k in range(K):
-            np.add.at(P, (s_idx, a_idx, out.next_state[..., k]), out.prob[..., k])
-        R = np.einsum("sak,sakm->sam", out.prob, out.reward)
+        P, R = out.dense()
+        S = self.n_states
         terminal = np.zeros(S, dtype=bool)
         terminal[self.state_of[self.goal]] = True
         return MOMDP(P, R, terminal, int(self.state_of[self.start]), OBJECTIVES, outcomes=out)

@@ -74,6 +74,15 @@ class Outcomes:
         c.setflags(write=False)
         return c
 
+    def dense(self) -> tuple[np.ndarray, np.ndarray]:
+        """The dense arrays ``P`` (S, A, S) and expected ``R`` (S, A, m) of these outcomes."""
+        S, A, K = self.next_state.shape
+        P = np.zeros((S, A, S))
+        s_idx, a_idx = np.indices((S, A))
+        for k in range(K):
+            np.add.at(P, (s_idx, a_idx, self.next_state[..., k]), self.prob[..., k])
+        return P, np.einsum("sak,sakm->sam", self.prob, self.reward)
+
     def sample(self, state: int, action: int, rng: np.random.Generator) -> int:
         """Index k of one outcome of (state, action), drawn with ``rng``."""
         return int(np.searchsorted(self.cumulative[state, action], rng.random(), side="right"))
@@ -171,14 +180,10 @@ class MOMDP:
                 f"outcomes must have shape ({S}, {A}, K) and m = {m}, "
                 f"got {out.next_state.shape} and m = {out.reward.shape[3]}"
             )
-        dense = np.zeros_like(self.P)
-        s_idx, a_idx = np.indices(out.next_state.shape[:2])
-        for k in range(out.next_state.shape[2]):
-            np.add.at(dense, (s_idx, a_idx, out.next_state[..., k]), out.prob[..., k])
-        if not np.allclose(dense, self.P, atol=_ATOL):
+        P, R = out.dense()
+        if not np.allclose(P, self.P, atol=_ATOL):
             raise ValueError("outcomes disagree with P: they must describe the same transitions")
-        expected = np.einsum("sak,sakm->sam", out.prob, out.reward)
-        if not np.allclose(expected, self.R, atol=_ATOL):
+        if not np.allclose(R, self.R, atol=_ATOL):
             raise ValueError("outcomes disagree with R: R[s, a] must be their expected reward")
 
     @property
@@ -207,7 +212,7 @@ def _outcomes_from_dense(P: np.ndarray, R: np.ndarray) -> Outcomes:
     S, A, _ = P.shape
     support = P > 0
     K = max(1, int(support.sum(axis=2).max()))
-    # The K most likely next states of each (s, a), in state order among them.
+    # Every next state of each (s, a) with P > 0, in state order, zero-padded to K.
     order = np.argsort(~support, axis=2, kind="stable")[:, :, :K]
     prob = np.take_along_axis(P, order, axis=2)
     next_state = np.where(prob > 0, order, order[:, :, :1])

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._checks import check_positive_int
 from .dp import policy_matrix
 from .momdp import MOMDP
 
@@ -20,7 +21,7 @@ def most_likely_path(mdp: MOMDP, policy, start: int | None = None, max_steps: in
     s = int(np.argmax(mdp.start_distribution)) if start is None else int(start)
     if not 0 <= s < mdp.n_states:
         raise ValueError(f"start must be a state in [0, {mdp.n_states}), got {start!r}")
-    limit = mdp.n_states if max_steps is None else int(max_steps)
+    limit = mdp.n_states if max_steps is None else check_positive_int("max_steps", max_steps)
     path, seen = [s], {s}
     while not mdp.terminal[s] and len(path) <= limit:
         s = int(np.argmax(pi[s] @ mdp.P[s]))

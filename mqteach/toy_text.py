@@ -51,11 +51,7 @@ def from_toy_text(env) -> MOMDP:
                 prob[s, a, k] = p
                 reward[s, a, k, 0] = r
     out = Outcomes(ns, prob, reward, np.zeros((n, A, K), dtype=bool))
-    P = np.zeros((n, A, n))
-    s_idx, a_idx = np.indices((n, A))
-    for k in range(K):
-        np.add.at(P, (s_idx, a_idx, ns[..., k]), prob[..., k])
-    R = np.einsum("sak,sakm->sam", prob, reward)
+    P, R = out.dense()
     term = np.zeros(n, dtype=bool)
     term[:S] = terminal
     if mixed.any():

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -39,17 +40,27 @@ def test_binder_pins_every_runtime_dependency():
     assert os.access(BINDER / "postBuild", os.X_OK)
 
 
+def binder_python() -> str:
+    """An interpreter of runtime.txt's version (what Binder uses), or skip."""
+    wanted = (BINDER / "runtime.txt").read_text().strip().removeprefix("python-")
+    if ".".join(map(str, sys.version_info[:2])) == wanted:
+        return sys.executable
+    found = shutil.which(f"python{wanted}")
+    if found is None:
+        pytest.skip(
+            f"binder/runtime.txt asks for Python {wanted}; install python{wanted} to test it"
+        )
+    return found
+
+
 @pytest.fixture(scope="module")
 def binder_env(tmp_path_factory):
     venv = tmp_path_factory.mktemp("binder") / "venv"
-    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+    subprocess.run([binder_python(), "-m", "venv", str(venv)], check=True)
     py = venv / "bin" / "python"
     pip = [str(py), "-m", "pip", "install", "--quiet", "--disable-pip-version-check"]
     subprocess.run(pip + ["-r", str(BINDER / "requirements.txt")], check=True)
     env = dict(os.environ, PATH=f"{venv / 'bin'}:{os.environ['PATH']}", VIRTUAL_ENV=str(venv))
-    # postBuild installs in editable mode from the repo; setuptools comes with the venv's pip
-    # on Python 3.11 only, so provide the build backend the way repo2docker's image has it.
-    subprocess.run(pip + ["setuptools>=77", "wheel"], check=True)
     subprocess.run(["bash", str(BINDER / "postBuild")], cwd=ROOT, env=env, check=True)
     # A kernelspec for the venv's own Python, found through JUPYTER_PATH.
     subprocess.run(

@@ -36,6 +36,10 @@ from conftest import require_or_skip
 import mqteach
 from mqteach.learner import train
 
+# One worker runs all browser tests in turn: two JupyterLab servers and Chromiums at once
+# on two cores would only measure each other.
+pytestmark = pytest.mark.xdist_group("browser")
+
 ROOT = Path(__file__).resolve().parents[1]
 ARTIFACTS = ROOT / "tests" / "_artifacts"
 NOTEBOOKS = ("03_exploration.ipynb", "04_weights_and_tradeoffs.ipynb")

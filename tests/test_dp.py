@@ -92,9 +92,11 @@ def test_policy_evaluation_matches_monte_carlo_on_the_drift_map():
 
 def test_windy_gridworld_textbook_answers():
     for actions, steps in ((4, maps.WINDY_OPTIMAL_STEPS), (8, maps.KING_OPTIMAL_STEPS)):
-        mdp = maps.windy_gridworld(actions).to_mdp()
-        # With -1 per move (4 actions), the optimal policy minimises the episode length.
-        sol = value_iteration(mdp, [1, 0], gamma=0.99)
+        grid_mdp = maps.windy_gridworld(actions).to_mdp()
+        # The textbook counts moves: the same dynamics with a reward of -1 per move.
+        S, A = grid_mdp.n_states, grid_mdp.n_actions
+        mdp = MOMDP(grid_mdp.P, -np.ones((S, A, 1)), grid_mdp.terminal, grid_mdp.start)
+        sol = value_iteration(mdp, [1.0], gamma=0.99)
         path = most_likely_path(mdp, sol.policy)
         assert mdp.terminal[path[-1]]
         assert len(path) - 1 == steps

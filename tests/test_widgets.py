@@ -123,7 +123,7 @@ def test_explorer_shows_the_exact_optimum_for_the_slider_weight(explorer):
         np.testing.assert_array_equal(explorer.path, mqteach.most_likely_path(mdp, sol.policy))
         assert explorer.front_index == explorer.front.best_for(weights)
         assert bytes(explorer.plot.widget.value) != before  # the picture changed
-        assert 0 < explorer.update_seconds < 10
+        assert explorer.update_seconds > 0  # measured; its speed is benchmarks/widgets.py
         assert explorer.plot.widget.value[:8] == b"\x89PNG\r\n\x1a\n"
 
 
@@ -297,7 +297,7 @@ def test_lab_shows_the_numbers_of_the_training_it_ran(lab):
     assert lab.learned_sof == pytest.approx(0.5 * learned.sum())
     assert lab.optimal_sof == pytest.approx(0.5 * opt.start_value(lab.mdp).sum())
     assert lab.learned_sof <= lab.optimal_sof + 1e-9
-    assert 0 < lab.update_seconds < 30
+    assert lab.update_seconds > 0  # measured; its speed is benchmarks/widgets.py
     assert "training" not in lab.message.value  # the progress note is cleared
     # The policy panel marks exactly the cells where run 1's policy is not optimal.
     wrong = plotting.wrong_states(lab.grid, ref.policy, opt.optimal_actions)

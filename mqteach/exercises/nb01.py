@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import maps, most_likely_path, value_iteration
+from .. import MOMDP, maps, most_likely_path, value_iteration
 from . import close, exercise
 
 NB = "01_the_mdp"
@@ -46,8 +46,10 @@ def penalty(answer):
 def king_steps(answer):
     """Shortest episode in the windy gridworld with king's moves."""
     mdp = maps.windy_gridworld(actions=8).to_mdp()
-    sol = value_iteration(mdp, [1, 0], gamma=0.99)
-    right = len(most_likely_path(mdp, sol.policy)) - 1
+    # Count moves, not distance: the same dynamics with a reward of -1 per move.
+    steps = MOMDP(mdp.P, -np.ones((mdp.n_states, mdp.n_actions, 1)), mdp.terminal, mdp.start)
+    sol = value_iteration(steps, [1.0], gamma=0.99)
+    right = len(most_likely_path(steps, sol.policy)) - 1
     if int(answer) == right:
         return True, "right: diagonal moves let the robot fight the wind"
     return False, "solve it with value_iteration and count the steps of most_likely_path"
