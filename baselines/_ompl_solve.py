@@ -121,6 +121,9 @@ def solve(problem: dict) -> dict:
     else:
         count = planner.numIterations
     budget, limit = problem["iterations"], problem["time_limit"]
+    # Always a wall-clock bound (see baselines.ompl_planners): "safety" when it, not the
+    # caller's time_limit, is what stops the planner.
+    safety = problem.get("safety_timeout")
     stopped = []
     t0 = time.perf_counter()
 
@@ -128,8 +131,12 @@ def solve(problem: dict) -> dict:
         if budget is not None and count() >= budget:
             stopped.append("iterations")
             return True
-        if limit is not None and time.perf_counter() - t0 >= limit:
+        elapsed = time.perf_counter() - t0
+        if limit is not None and elapsed >= limit:
             stopped.append("time")
+            return True
+        if safety is not None and elapsed >= safety:
+            stopped.append("safety")
             return True
         return False
 
@@ -137,8 +144,9 @@ def solve(problem: dict) -> dict:
         ss.solve(ob.PlannerTerminationCondition(stop))
     elif budget is None:
         # Time only: PRM*'s own threads, a C++ condition (a Python one deadlocks PRM*).
-        ss.solve(ob.timedPlannerTerminationCondition(limit))
-        stopped.append("time")
+        seconds = limit if safety is None else min(limit, safety)
+        ss.solve(ob.timedPlannerTerminationCondition(seconds))
+        stopped.append("time" if seconds == limit else "safety")
     else:
         # Reproducible PRM*: grow the roadmap in this thread up to the budget, freeze
         # it (no new valid states), then let solve() add start and goal and return the

@@ -45,6 +45,16 @@ its roadmap to that many milestones in this thread, freezes it and returns its
 cheapest start-goal path (PRM*'s own solve() runs a second thread whose timing
 would decide the roadmap's size).
 
+Safety timeout: an iteration budget alone could run for a very long time (a planner
+whose iteration counter stalls, a slow Python objective), so every call also carries a
+wall-clock ``safety_timeout`` (default ``SAFETY_TIMEOUT`` = 300 s, far above any
+default budget on the default map). It never stops a healthy default run; if it does
+stop one, the plan is the best path found by then, with the reason saying so and
+``Plan.seed=None`` (where a timer stops the planner is not reproducible), or
+``solved=False`` with that reason if there is none. The isolated process gets the
+same limit plus a minute of grace (``PROCESS_GRACE``); a process that outlives it is
+killed and the plan is ``solved=False`` with the reason.
+
 Refused: PRM* with a danger objective (PRM* holds its graph lock while calling the
 Python objective, which needs the interpreter lock: a deadlock in OMPL 2.0).
 
@@ -102,6 +112,8 @@ DEFAULT_ITERATIONS_PYTHON_OBJECTIVE = {
 MAX_SEED = 2**32 - 2  # OMPL's seed is a 32-bit unsigned int > 0; we pass seed + 1
 DEFAULT_ROBOT_RADIUS = 0.25  # metres: a quarter of a default cell
 DEFAULT_MARGIN = 0.05
+SAFETY_TIMEOUT = 300.0  # s, the wall-clock limit of every call (module docstring)
+PROCESS_GRACE = 60.0  # s, allowed to the isolated process beyond its planner's limit
 GOAL_TOLERANCE = 1e-6  # in cells: plans end on the goal point itself
 _ROOT = Path(__file__).resolve().parents[1]
 
@@ -121,6 +133,7 @@ def plan_ompl(
     simplify: bool | None = None,
     isolate: bool = True,
     verbose: bool = False,
+    safety_timeout: float = SAFETY_TIMEOUT,
 ) -> Plan:
     """Plan from ``start`` to ``goal`` (metric (x, y); default: the world's) with an
     OMPL planner (see the module docstring for planners, objectives and seeding).
@@ -137,6 +150,9 @@ def plan_ompl(
             ``DEFAULT_ITERATIONS_PYTHON_OBJECTIVE`` for the danger objectives; none
             when only ``time_limit`` is given).
         time_limit: seconds; planning stops at whichever budget ends first.
+        safety_timeout: seconds, the wall-clock limit that applies even when only an
+            iteration budget is given (module docstring); a plan it stops has a
+            reason saying so and ``seed=None``.
         robot_radius, margin: the disc robot and its safety margin, metres.
         simplify: shortcut the path found (default: only for RRTConnect).
         isolate: plan in a fresh process (reproducible per call) or in this one.
@@ -195,6 +211,11 @@ def plan_ompl(
     elif iterations is None:
         defaults = DEFAULT_ITERATIONS_PYTHON_OBJECTIVE if w[1] > 0 else DEFAULT_ITERATIONS
         iterations = defaults[planner]
+    safety_timeout = check_nonnegative("safety_timeout", safety_timeout)
+    if safety_timeout == 0 or not math.isfinite(safety_timeout):
+        raise ValueError(
+            f"safety_timeout must be a finite number of seconds > 0, got {safety_timeout!r}"
+        )
     R = check_nonnegative("robot_radius", robot_radius) + check_nonnegative("margin", margin)
     start = _check_point(world, "start", world.start if start is None else start, R)
     goal = _check_point(world, "goal", world.goal if goal is None else goal, R)
@@ -212,6 +233,7 @@ def plan_ompl(
         "goal_tolerance": GOAL_TOLERANCE * world.cell_size,
         "iterations": None if iterations is None else int(iterations),
         "time_limit": time_limit,
+        "safety_timeout": safety_timeout,
         "seed": None if seed is None else int(seed),
         "simplify": planner == "RRTConnect" if simplify is None else bool(simplify),
         "log_level": "info" if verbose else "none",
@@ -220,19 +242,23 @@ def plan_ompl(
     }
     if w[1] > 0:
         problem["raster"], problem["spacing"] = danger_raster(world)
-    answer = _run_isolated(problem, time_limit) if isolate else _run_here(problem)
+    process_timeout = min(safety_timeout, time_limit or math.inf) + PROCESS_GRACE
+    answer = _run_isolated(problem, process_timeout) if isolate else _run_here(problem)
     if answer is None:
         return unsolved(
             planner,
-            f"the planning process did not finish within {time_limit} s plus a minute",
+            f"the planning process did not finish within {process_timeout:g} s and was killed",
             float("nan"),
             0,
             objective=objective,
             weights=w,
         )
     budget = _describe_budget(iterations, time_limit, planner)
-    reproducible = answer["seed"] is not None and answer["stopped_by"] != "time"
+    stopped_by = answer["stopped_by"]
+    reproducible = answer["seed"] is not None and stopped_by not in ("time", "safety")
     fields = dict(objective=objective, weights=w, seed=answer["seed"] if reproducible else None)
+    if stopped_by == "safety":
+        budget += f", stopped early by the safety timeout of {safety_timeout:g} s"
     if not answer["exact"]:
         reason = f"no path to the goal within {budget}"
         if answer["approximate"]:
@@ -244,7 +270,12 @@ def plan_ompl(
     return Plan(
         planner=planner,
         solved=True,
-        reason=f"path found within {budget} (stopped by {answer['stopped_by']})",
+        reason=(
+            f"best path found when the safety timeout of {safety_timeout:g} s stopped the "
+            f"planner (budget {_describe_budget(iterations, time_limit, planner)} not used up)"
+            if stopped_by == "safety"
+            else f"path found within {budget} (stopped by {stopped_by})"
+        ),
         waypoints=waypoints,
         cells=None,
         cost=continuous_path_cost(world, waypoints),
@@ -282,15 +313,15 @@ def _run_here(problem: dict) -> dict:
     return solve(problem)
 
 
-def _run_isolated(problem: dict, time_limit) -> dict | None:
+def _run_isolated(problem: dict, timeout: float) -> dict | None:
     """Run :func:`baselines._ompl_solve.solve` in a fresh interpreter (see the module
-    docstring); its output, OMPL's logs included, is captured, shown only on failure."""
+    docstring); its output, OMPL's logs included, is captured, shown only on failure.
+    None if the process runs longer than ``timeout`` seconds (it is then killed)."""
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(_ROOT), env.get("PYTHONPATH")]))
     with tempfile.TemporaryDirectory(prefix="mqteach-ompl-") as tmp:
         src, dst = Path(tmp, "problem.pkl"), Path(tmp, "answer.pkl")
         src.write_bytes(pickle.dumps(problem))
-        timeout = None if time_limit is None else time_limit + 60.0
         try:
             proc = subprocess.run(
                 [sys.executable, "-m", "baselines._ompl_solve", str(src), str(dst)],

@@ -23,6 +23,18 @@ SMALL = {"RRTConnect": 100_000, "RRTstar": 400, "InformedRRTstar": 400, "BITstar
          "PRMstar": 300}  # fmt: skip
 
 
+# the only gap in the wall is 1 m wide: a disc of radius 0.55 m cannot pass
+WALL_WITH_A_GAP = """
+.......
+.S.....
+.......
+####.##
+.......
+.....G.
+.......
+"""
+
+
 def run_python(code: str, timeout=120) -> subprocess.CompletedProcess:
     return subprocess.run(
         [sys.executable, "-c", textwrap.dedent(code)],
@@ -171,6 +183,50 @@ def test_time_budget_is_not_reproducible(world):
 
 
 @needs_ompl
+def test_safety_timeout_bounds_an_iteration_budget(world):
+    import time
+
+    from baselines.ompl_planners import plan_ompl
+
+    # a budget that would run for hours: the safety timeout stops it, best path kept
+    t0 = time.perf_counter()
+    plan = plan_ompl(world, planner="RRTstar", iterations=10**9, safety_timeout=0.5)
+    assert time.perf_counter() - t0 < 30
+    assert plan.solved and plan.seed is None
+    assert "safety timeout of 0.5 s" in plan.reason and 0.5 <= plan.time < 5
+    assert 0 < plan.iterations < 10**9
+    # nothing found before it stops: unsolved, with the reason (the 1 m gap is too narrow)
+    grid = GridWorld.from_ascii(WALL_WITH_A_GAP)
+    plan = plan_ompl(
+        grid, planner="RRTConnect", iterations=10**12, robot_radius=0.55, safety_timeout=0.3
+    )
+    assert not plan.solved and "safety timeout of 0.3 s" in plan.reason
+    # a default run is far inside the default safety timeout, and says what stopped it
+    plan = plan_ompl(world, planner="RRTstar", iterations=200)
+    assert plan.solved and plan.seed == 0 and "stopped by iterations" in plan.reason
+    with pytest.raises(ValueError, match="safety_timeout"):
+        plan_ompl(world, safety_timeout=0)
+
+
+@needs_ompl
+def test_the_isolated_process_always_has_a_timeout(world, monkeypatch):
+    import baselines.ompl_planners as op
+
+    seen = []
+
+    def hung(*args, timeout=None, **kwargs):
+        seen.append(timeout)
+        raise subprocess.TimeoutExpired(args[0], timeout)
+
+    monkeypatch.setattr(op.subprocess, "run", hung)
+    plan = op.plan_ompl(world, planner="RRTstar")  # iteration budget only
+    assert seen == [op.SAFETY_TIMEOUT + op.PROCESS_GRACE]
+    assert not plan.solved and "killed" in plan.reason and f"{seen[0]:g} s" in plan.reason
+    op.plan_ompl(world, planner="RRTstar", time_limit=2.0)
+    assert seen[-1] == 2.0 + op.PROCESS_GRACE
+
+
+@needs_ompl
 def test_custom_start_and_goal(world):
     from baselines.ompl_planners import plan_ompl
 
@@ -184,18 +240,7 @@ def test_custom_start_and_goal(world):
 def test_no_path_within_the_budget_is_an_unsolved_plan():
     from baselines.ompl_planners import plan_ompl
 
-    # the only gap in the wall is 1 m wide; a disc of 0.55 m plus margin cannot pass
-    grid = GridWorld.from_ascii(
-        """
-        .......
-        .S.....
-        .......
-        ####.##
-        .......
-        .....G.
-        .......
-        """
-    )
+    grid = GridWorld.from_ascii(WALL_WITH_A_GAP)
     plan = plan_ompl(grid, planner="RRTConnect", iterations=3000, robot_radius=0.55)
     assert not plan.solved
     assert "no path to the goal within 3000 motion checks" in plan.reason
