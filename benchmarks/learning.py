@@ -17,7 +17,7 @@ import time
 
 import numpy as np
 
-from benchmarks.naive_mq import naive_mq_learning
+from benchmarks._naive_mq import naive_mq_learning
 from mqteach import maps
 from mqteach.experiment import run_experiment
 from mqteach.learner import train
@@ -51,6 +51,13 @@ def _cold(cache_dir):
 
 
 def main() -> int:
+    """Print the measurements; return 0 if every target is met, else 1."""
+    # Floating-point trouble in the measured code is an error here, and only here.
+    with np.errstate(all="raise"):
+        return _measure()
+
+
+def _measure() -> int:
     mdp = maps.wei_ni_2019().to_mdp()
     w, alpha, gamma = (0.5, 0.5), 0.5, 0.95
     train(mdp, strategy="softmax", episodes=2, seed=0)  # compile (or load) once
@@ -97,5 +104,4 @@ def main() -> int:
 
 
 if __name__ == "__main__":
-    np.seterr(all="raise")
     raise SystemExit(main())

@@ -15,18 +15,22 @@ The claims are measured against exact dynamic programming on the same model:
   against the expected steps of the DP-optimal policy from the start (exact:
   :func:`expected_steps`); "settles" means within ``SETTLE_TOL`` (5 %);
 * right in every cell: the share of reachable non-goal cells where every greedy
-  action of the learned Q (ties included) is in ``value_iteration(...).optimal_actions``.
+  action of the learned Q (ties included) is in ``value_iteration(...).optimal_actions``
+  (:func:`policy_agreement`); and where it is right, by distance from the optimal path
+  (:func:`agreement_by_distance`).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import numbers
+import warnings
+from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 
-from ._checks import check_positive_int
-from .dp import DEFAULT_GAMMA, Solution, policy_matrix, value_iteration
+from ._checks import _show, check_positive_int
+from .dp import DEFAULT_GAMMA, Solution, _reaches_terminal, policy_matrix, value_iteration
 from .gridworld import GridWorld
 from .learner import DEFAULT_ALPHA, DEFAULT_EPISODES, DEFAULT_WEIGHTS, TrainResult, train
 from .momdp import MOMDP
@@ -37,6 +41,23 @@ DEFAULT_RUNS = 10
 LAST = 200  # the paper's Figure 3(b) zooms on the last 200 episodes
 SETTLE_TOL = 0.05  # "settles on the optimal length": last-200 mean within 5 %
 NEARLY_EVERY_CELL = 0.95  # "right in (nearly) every cell": at least 95 % of them
+NEAR_FAR_BINS = ((0, 1), (4, np.inf))  # "near the path": within 1 cell; "far": 4 or more
+
+
+def run_seeds(seed: int, runs: int) -> tuple[int, ...]:
+    """The per-run seeds of an experiment: run i gets the i-th child of
+    ``np.random.SeedSequence(seed)``, as one 64-bit int (a seed for :func:`train`).
+
+    Independent streams for every run, and the same ones for every strategy and every
+    caller that starts from the same root ``seed`` (the experiment, the widgets' lab).
+    """
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral):
+        raise TypeError(f"seed must be an integer >= 0 (the root seed), got {_show(seed)}")
+    if seed < 0:
+        raise ValueError(f"seed must be an integer >= 0 (the root seed), got {seed!r}")
+    runs = check_positive_int("runs", runs)
+    children = np.random.SeedSequence(int(seed)).spawn(runs)
+    return tuple(int(ss.generate_state(1, np.uint64)[0]) for ss in children)
 
 
 def expected_steps(mdp: MOMDP, policy, start: int | None = None) -> float:
@@ -49,23 +70,11 @@ def expected_steps(mdp: MOMDP, policy, start: int | None = None) -> float:
     pi = policy_matrix(policy, mdp.n_states, mdp.n_actions)
     P = np.einsum("sa,sat->st", pi, mdp.P)
     P[mdp.terminal] = 0.0
-    s0 = int(np.argmax(mdp.start_distribution)) if start is None else int(start)
-    starts = mdp.start_distribution if start is None else np.eye(mdp.n_states)[s0]
-    # States reachable under the policy from the start (support of the start).
-    seen = starts > 0
-    while True:
-        new = seen | (P[seen] > 0).any(axis=0)
-        if (new == seen).all():
-            break
-        seen = new
-    # Each of them must be able to reach a terminal state, or the mean is infinite.
-    reach = mdp.terminal.copy()
-    while True:
-        new = reach | ((P > 0) & reach[None, :]).any(axis=1)
-        if (new == reach).all():
-            break
-        reach = new
-    if not reach[seen].all():
+    starts = mdp.start_distribution if start is None else np.eye(mdp.n_states)[int(start)]
+    # States reachable under the policy from the start (support of the start); each of
+    # them must be able to reach a terminal state, or the mean is infinite.
+    seen = _closure(P > 0, starts > 0)
+    if not _reaches_terminal(P, mdp.terminal)[seen].all():
         return float("inf")
     live = seen & ~mdp.terminal
     x = np.zeros(mdp.n_states)
@@ -88,10 +97,153 @@ def path_collisions(mdp: MOMDP, policy, path) -> int:
     return n
 
 
-def policy_agreement(mdp: MOMDP, greedy_actions: np.ndarray, optimal_actions: np.ndarray, cells):
-    """Share of ``cells`` (S,) bool where every greedy action is an optimal one."""
-    ok = ~(greedy_actions & ~optimal_actions).any(axis=1)
+def policy_agreement(greedy_actions, optimal_actions, cells, *_old) -> float:
+    """Share of ``cells`` (S,) bool where every greedy action is an optimal one.
+
+    ``greedy_actions`` (S, A) bool (e.g. ``TrainResult.greedy_actions()``, ties
+    included) or an (S,) integer policy; ``optimal_actions`` (S, A) bool (e.g.
+    ``Solution.optimal_actions``). The old form ``policy_agreement(mdp, greedy_actions,
+    optimal_actions, cells)`` still works, with a DeprecationWarning: ``mdp`` was unused.
+    """
+    if _old:
+        if len(_old) != 1 or not (greedy_actions is None or isinstance(greedy_actions, MOMDP)):
+            raise TypeError(
+                "policy_agreement takes (greedy_actions, optimal_actions, cells), "
+                f"got {3 + len(_old)} arguments"
+            )
+        warnings.warn(
+            "policy_agreement(mdp, greedy, optimal, cells): the mdp argument is unused and "
+            "deprecated; call policy_agreement(greedy, optimal, cells)",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        greedy_actions, optimal_actions, cells = optimal_actions, cells, _old[0]
+    optimal_actions = np.asarray(optimal_actions, dtype=bool)
+    ok = _agrees(_action_mask(greedy_actions, optimal_actions.shape), optimal_actions)
+    cells = np.asarray(cells, dtype=bool)
+    if cells.shape != ok.shape:
+        raise ValueError(f"cells must be an (S,) = {ok.shape} bool mask, got shape {cells.shape}")
     return float(ok[cells].mean())
+
+
+def distance_to_path(grid: GridWorld, path, metric: str = "chebyshev") -> np.ndarray:
+    """(S,) the distance in cells from every state's cell to the nearest cell of ``path``.
+
+    ``path``: (n,) states (as :func:`mqteach.paths.most_likely_path` returns) or (n, 2)
+    (row, col) cells. ``metric``: ``"chebyshev"`` (king's moves, the 8-move grid's
+    distance ignoring obstacles: max(|drow|, |dcol|)) or ``"euclidean"``.
+    """
+    if not isinstance(grid, GridWorld):
+        raise TypeError(
+            "grid must be a GridWorld (distances need cell coordinates; an MOMDP has none), "
+            f"got {type(grid).__name__}"
+        )
+    path = np.asarray(path)
+    if path.ndim == 1 and np.issubdtype(path.dtype, np.integer):
+        if path.size and (path.min() < 0 or path.max() >= grid.n_states):
+            raise ValueError(f"path states must be in [0, {grid.n_states}), got {_show(path)}")
+        on_path = grid.cells[path]
+    elif path.ndim == 2 and path.shape[1] == 2:
+        on_path = path.astype(float)
+    else:
+        raise ValueError(f"path must be (n,) states or (n, 2) cells, got shape {path.shape}")
+    if len(on_path) == 0:
+        raise ValueError("path must hold at least one cell, got an empty path")
+    diff = np.abs(grid.cells[:, None, :] - on_path[None, :, :])  # (S, n, 2)
+    if metric == "chebyshev":
+        d = diff.max(axis=2)
+    elif metric == "euclidean":
+        d = np.hypot(diff[..., 0], diff[..., 1])
+    else:
+        raise ValueError(f"metric must be 'chebyshev' or 'euclidean', got {_show(metric)}")
+    return d.min(axis=1).astype(float)
+
+
+def agreement_by_distance(
+    grid: GridWorld,
+    greedy_actions,
+    optimal_actions,
+    path,
+    bins=NEAR_FAR_BINS,
+    cells=None,
+    metric: str = "chebyshev",
+) -> np.ndarray:
+    """The share of cells where the policy is right, by distance from a path.
+
+    For each bin ``(lo, hi)`` (distances in cells, both ends included), the share of
+    the ``cells`` at distance ``lo <= d <= hi`` from ``path`` (:func:`distance_to_path`)
+    where every greedy action is an optimal one (:func:`policy_agreement`).
+
+    Args:
+        grid: the GridWorld (its cell coordinates give the distances).
+        greedy_actions: (S, A) bool action masks, or (S,) integer actions; any leading
+            axes (e.g. runs: (runs, S, A)) are kept in the result.
+        optimal_actions: (S, A) bool, e.g. ``value_iteration(...).optimal_actions``.
+        path: (n,) states or (n, 2) cells, e.g. the most likely path of the optimal policy.
+        bins: a sequence of (lo, hi) distance intervals; the default
+            :data:`NEAR_FAR_BINS` is "within 1 cell" and "4 cells or more".
+        cells: (S,) bool, the cells counted (default: reachable from the start and not
+            terminal, as ``ExperimentResult.cells``).
+        metric: ``"chebyshev"`` (default) or ``"euclidean"``.
+
+    Returns:
+        (..., len(bins)) shares in [0, 1]; NaN for a bin that holds no counted cell.
+    """
+    dist = distance_to_path(grid, path, metric)
+    optimal_actions = np.asarray(optimal_actions, dtype=bool)
+    if optimal_actions.shape != (grid.n_states, grid.n_actions):
+        raise ValueError(
+            f"optimal_actions must be an (S, A) = {(grid.n_states, grid.n_actions)} bool mask, "
+            f"got shape {optimal_actions.shape}"
+        )
+    ok = _agrees(_action_mask(greedy_actions, optimal_actions.shape), optimal_actions)
+    if cells is None:
+        cells = grid.reachable & ~grid.to_mdp().terminal
+    cells = np.asarray(cells, dtype=bool)
+    if cells.shape != (grid.n_states,):
+        raise ValueError(f"cells must be an (S,) = ({grid.n_states},) bool mask, got {cells.shape}")
+    try:
+        edges = [(float(lo), float(hi)) for lo, hi in bins]
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"bins must be a sequence of (lo, hi) distances, got {_show(bins)}"
+        ) from None
+    if not edges or any(not lo <= hi for lo, hi in edges):
+        raise ValueError(
+            f"bins must be a non-empty sequence of (lo, hi) with lo <= hi, got {edges}"
+        )
+    out = np.full(ok.shape[:-1] + (len(edges),), np.nan)
+    for i, (lo, hi) in enumerate(edges):
+        zone = cells & (dist >= lo) & (dist <= hi)
+        if zone.any():
+            out[..., i] = ok[..., zone].mean(axis=-1)
+    return out
+
+
+def _action_mask(actions, shape) -> np.ndarray:
+    """(..., S, A) bool from (..., S, A) bool masks or (..., S) integer actions."""
+    S, A = shape
+    actions = np.asarray(actions)
+    if actions.dtype == bool:
+        if actions.shape[-2:] != (S, A):
+            raise ValueError(
+                f"greedy_actions must be (..., S, A) = (..., {S}, {A}) bool masks, "
+                f"got shape {actions.shape}"
+            )
+        return actions
+    if np.issubdtype(actions.dtype, np.integer) and actions.shape[-1:] == (S,):
+        if actions.size and (actions.min() < 0 or actions.max() >= A):
+            raise ValueError(f"greedy_actions as actions must be in [0, {A}), got {_show(actions)}")
+        return np.eye(A, dtype=bool)[actions]
+    raise ValueError(
+        f"greedy_actions must be (..., {S}, {A}) bool masks or (..., {S}) integer actions, "
+        f"got {actions.dtype} of shape {actions.shape}"
+    )
+
+
+def _agrees(greedy: np.ndarray, optimal: np.ndarray) -> np.ndarray:
+    """(..., S) bool: no greedy action outside the optimal set."""
+    return ~(greedy & ~optimal).any(axis=-1)
 
 
 @dataclass(frozen=True)
@@ -138,7 +290,6 @@ class ExperimentResult:
     seeds: tuple[int, ...]
     grid: GridWorld | None = None
     last: int = LAST
-    _cache: dict = field(default_factory=dict, repr=False)
 
     @property
     def strategies(self) -> tuple[str, ...]:
@@ -156,9 +307,9 @@ class ExperimentResult:
 
     @property
     def cells(self) -> np.ndarray:
-        """(S,) the cells the policy share is counted over: reachable, not terminal."""
-        reach = self.grid.reachable if self.grid is not None else _reachable(self.mdp)
-        return reach & ~self.mdp.terminal
+        """(S,) the cells the policy share is counted over: reachable from the start
+        (under some sequence of actions and currents), not terminal."""
+        return _reachable(self.mdp) & ~self.mdp.terminal
 
     def final_path(self, strategy: str, run: int = 0) -> np.ndarray:
         """The most likely path (states) of the final greedy policy of one run."""
@@ -177,9 +328,7 @@ class ExperimentResult:
                 reach += arrived
                 free += arrived and path_collisions(self.mdp, r.policy, path) == 0
                 shares.append(
-                    policy_agreement(
-                        self.mdp, r.greedy_actions(), self.optimal.optimal_actions, self.cells
-                    )
+                    policy_agreement(r.greedy_actions(), self.optimal.optimal_actions, self.cells)
                 )
                 greedy_steps.append(expected_steps(self.mdp, r.policy))
             last = self.curves[name][:, -self.last :].mean(axis=1)
@@ -346,9 +495,7 @@ def run_experiment(
     names = [s.name for s in strats]
     if len(set(names)) != len(names) or not names:
         raise ValueError(f"strategies must have distinct names, got {names}")
-    seeds = tuple(
-        int(ss.generate_state(1, np.uint64)[0]) for ss in np.random.SeedSequence(seed).spawn(runs)
-    )
+    seeds = run_seeds(seed, runs)
     from tqdm.auto import tqdm
 
     results: dict[str, list[TrainResult]] = {n: [] for n in names}
@@ -362,11 +509,16 @@ def run_experiment(
     return ExperimentResult(results, mdp, optimal, seeds, grid)
 
 
-def _reachable(mdp: MOMDP) -> np.ndarray:
-    seen = mdp.start_distribution > 0
-    support = (mdp.P > 0).any(axis=1)
+def _closure(support: np.ndarray, seen: np.ndarray) -> np.ndarray:
+    """(S,) bool: the states reached from ``seen`` along the edges ``support`` (S, S)."""
     while True:
         new = seen | support[seen].any(axis=0)
         if (new == seen).all():
             return seen
         seen = new
+
+
+def _reachable(mdp: MOMDP) -> np.ndarray:
+    """(S,) bool: the states some sequence of actions reaches from the start
+    (for a GridWorld's MDP, ``GridWorld.reachable``)."""
+    return _closure((mdp.P > 0).any(axis=1), mdp.start_distribution > 0)

@@ -28,8 +28,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import dp
 from ._checks import _show, check_positive_int, check_probability
-from .dp import DEFAULT_GAMMA, TIE_TOL
+from .dp import DEFAULT_GAMMA
 from .gridworld import GridWorld
 from .momdp import MOMDP
 from .strategies import make_strategy
@@ -84,10 +85,9 @@ class TrainResult:
         return self.values.argmax(axis=1)
 
     def greedy_actions(self) -> np.ndarray:
-        """(S, A) bool: every action whose SOF is within ``dp.TIE_TOL`` of the state's best."""
-        v = self.values
-        best = v.max(axis=1, keepdims=True)
-        return v >= best - TIE_TOL * np.maximum(1.0, np.abs(best))
+        """(S, A) bool: every action whose SOF is within ``dp.TIE_TOL`` of the state's best
+        (the near-tie mask of :func:`mqteach.dp.greedy`, as ``Solution.optimal_actions``)."""
+        return dp.greedy(self.values)[1]
 
 
 def train(
@@ -97,7 +97,7 @@ def train(
     episodes: int = DEFAULT_EPISODES,
     alpha: float = DEFAULT_ALPHA,
     gamma: float = DEFAULT_GAMMA,
-    seed=None,
+    seed=0,
     max_steps: int | None = None,
     q_init: float = 0.0,
 ) -> TrainResult:
@@ -110,21 +110,25 @@ def train(
         strategy: ``"epsilon-greedy"``, ``"adaptive-epsilon"``, ``"softmax"``,
             ``"roulette"``, ``"greedy"`` or a strategy object of :mod:`mqteach.strategies`.
         episodes: how many episodes. alpha: learning rate in (0, 1]. gamma: discount.
-        seed: an int, a ``np.random.Generator`` or None (fresh OS entropy). The same
-            seed gives the same result, compiled or not.
+        seed: an int >= 0 (default 0, as in :func:`mqteach.experiment.run_experiment`),
+            or a ``np.random.Generator``. Any int gives a reproducible run: the same seed
+            gives the same result, to the last bit, compiled or not. ``None`` asks for
+            fresh OS entropy (a run that cannot be repeated).
         max_steps: the step limit per episode (default 1000, or the env's own limit).
-        q_init: the initial value of every Q component.
+        q_init: the initial value of every Q component (a finite number).
 
     Raises:
-        ValueError: for the roulette rule as soon as a fitness SOF(Q(s, a)) is negative
+        ValueError: for a bad parameter (named in the message), and for the roulette rule as soon as a fitness SOF(Q(s, a)) is negative
             (the paper's point: fitness-proportionate selection needs fitness >= 0).
     """
     strat = make_strategy(strategy)
     episodes = check_positive_int("episodes", episodes)
     alpha = _check_alpha(alpha)
     gamma = check_probability("gamma", gamma)
-    if isinstance(q_init, bool) or not isinstance(q_init, numbers.Real) or not np.isfinite(q_init):
+    if isinstance(q_init, bool) or not isinstance(q_init, numbers.Real):
         raise TypeError(f"q_init must be a finite real number, got {_show(q_init)}")
+    if not np.isfinite(q_init):
+        raise ValueError(f"q_init must be finite (every Q component starts there), got {q_init!r}")
     rng = _as_rng(seed)
     mdp, env_limit = _model_of(env_or_mdp)
     if max_steps is None:

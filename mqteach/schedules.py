@@ -8,6 +8,10 @@ Episode numbers start at 0. Each schedule is a pure function of the episode,
 
 and a small frozen class holding the parameters (what a strategy carries).
 ``values(episodes)`` gives the whole (episodes,) array the learner uses.
+
+One convention for "a decay over n episodes": ``LinearDecay(start, floor, episodes=n)``
+and ``ExponentialDecay.reaching(start, floor, n)`` both start at ``start`` in episode 0
+and sit exactly at ``floor`` from episode n - 1 on, the last episode of an n-episode run.
 """
 
 from __future__ import annotations
@@ -31,10 +35,15 @@ def _check_value(name: str, value) -> float:
 
 
 def linear_decay(episode, start: float, floor: float, episodes: int):
-    """``max(floor, start - (start - floor) e / (episodes - 1))`` for episode(s) e."""
+    """``max(floor, start - (start - floor) e / (episodes - 1))`` for episode(s) e.
+
+    Exactly ``floor`` from ``e = episodes - 1`` on (``episodes >= 2``).
+    """
+    episodes = check_positive_int("episodes", episodes, minimum=2)
     e = np.asarray(episode, dtype=float)
-    frac = e / max(episodes - 1, 1)
-    return np.maximum(floor, start - (start - floor) * frac)
+    frac = e / (episodes - 1)
+    # start - (start - floor) * 1 may round off floor: pin the end of the line to it.
+    return np.where(frac >= 1.0, floor, np.maximum(floor, start - (start - floor) * frac))
 
 
 def exponential_decay(episode, start: float, floor: float, rate: float):
@@ -62,8 +71,8 @@ class Constant:
 
 @dataclass(frozen=True)
 class LinearDecay:
-    """From ``start`` down to ``floor`` in a straight line over ``episodes`` episodes,
-    then ``floor``."""
+    """From ``start`` (episode 0) down to ``floor`` in a straight line, reaching it at
+    episode ``episodes - 1`` (so within an ``episodes``-episode run), then ``floor``."""
 
     start: float
     floor: float
@@ -72,7 +81,9 @@ class LinearDecay:
     def __post_init__(self):
         object.__setattr__(self, "start", _check_value("start", self.start))
         object.__setattr__(self, "floor", _check_value("floor", self.floor))
-        object.__setattr__(self, "episodes", check_positive_int("episodes", self.episodes))
+        object.__setattr__(
+            self, "episodes", check_positive_int("episodes", self.episodes, minimum=2)
+        )
         if self.floor > self.start:
             raise ValueError(f"floor must be <= start, got floor {self.floor} > start {self.start}")
 
@@ -101,11 +112,20 @@ class ExponentialDecay:
 
     @classmethod
     def reaching(cls, start: float, floor: float, episodes: int) -> ExponentialDecay:
-        """The decay that reaches ``floor`` (floor > 0) exactly at episode ``episodes``."""
-        episodes = check_positive_int("episodes", episodes)
+        """The decay from ``start`` that first sits at ``floor`` (> 0) at episode
+        ``episodes - 1``: within an ``episodes``-episode run, as :class:`LinearDecay`.
+
+        ``rate = (floor / start) ** (1 / (episodes - 1))``, rounded down by an ulp or two
+        if needed so that ``start * rate ** (episodes - 1)`` is not above ``floor``.
+        """
+        episodes = check_positive_int("episodes", episodes, minimum=2)
+        start, floor = _check_value("start", start), _check_value("floor", floor)
         if not 0 < floor < start:
             raise ValueError(f"floor must be in (0, start) = (0, {start}), got {floor!r}")
-        return cls(start, floor, (floor / start) ** (1.0 / episodes))
+        rate = (floor / start) ** (1.0 / (episodes - 1))
+        while start * rate ** (episodes - 1) > floor:
+            rate = float(np.nextafter(rate, 0.0))
+        return cls(start, floor, rate)
 
     def values(self, episodes: int) -> np.ndarray:
         n = check_positive_int("episodes", episodes)

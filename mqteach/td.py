@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._checks import check_probability
+from ._checks import _show, check_probability
 from .selection import greedy
 
 
@@ -52,8 +52,10 @@ def td_update(
         weights: (m,) the SOF weights that choose a* in s'.
         alpha: the learning rate in (0, 1]. gamma: the discount in [0, 1].
         terminal: whether s' is terminal (then nothing is bootstrapped).
-        rng: breaks ties between equally good a* (default: a fresh generator
-            seeded 0, so a call without one is still deterministic).
+        rng: the ``np.random.Generator`` that breaks ties between equally good a*.
+            Required unless ``terminal``: ties are the rule, not the exception (a
+            zero-initialised table ties everywhere), and one generator carried from
+            call to call is what makes them random, yet reproducible from its seed.
 
     Returns:
         ``(new_q_sa, delta, a_star)``: the updated (m,) values, the (m,) TD error
@@ -71,7 +73,7 @@ def td_update(
         a_star = -1
         target = td_target(reward, None, gamma, terminal=True)
     else:
-        a_star = greedy(q_next, weights, np.random.default_rng(0) if rng is None else rng)
+        a_star = greedy(q_next, weights, _check_rng(rng))
         target = td_target(reward, q_next[a_star], gamma)
     delta = td_error(q_sa, target)
     return q_sa + alpha * delta, delta, a_star
@@ -89,10 +91,23 @@ def q_update(
     gamma: float,
     rng: np.random.Generator | None = None,
 ) -> np.ndarray:
-    """Apply :func:`td_update` to a table ``Q`` (S, A, m) in place; return delta (m,)."""
+    """Apply :func:`td_update` to a table ``Q`` (S, A, m) in place; return delta (m,).
+
+    ``rng`` (a ``np.random.Generator``) is required unless ``terminal``, as there.
+    """
     new, delta, _ = td_update(Q[s, a], reward, Q[s_next], weights, alpha, gamma, terminal, rng)
     Q[s, a] = new
     return delta
+
+
+def _check_rng(rng) -> np.random.Generator:
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError(
+            "rng must be a numpy Generator (np.random.default_rng(seed)) whenever s' is not "
+            "terminal: it breaks ties between equally good a*; pass the same one to every "
+            f"call, got {_show(rng)}"
+        )
+    return rng
 
 
 def _check_alpha(alpha) -> float:

@@ -1,14 +1,21 @@
 import numpy as np
 import pytest
 
+import mqteach
 from mqteach import MOMDP, maps
 from mqteach.experiment import (
+    NEAR_FAR_BINS,
     SETTLE_TOL,
+    _reachable,
+    agreement_by_distance,
+    distance_to_path,
     expected_steps,
     path_collisions,
     policy_agreement,
     run_experiment,
+    run_seeds,
 )
+from mqteach.gridworld import GridWorld
 
 
 def chain(p: float, n: int = 4) -> MOMDP:
@@ -45,9 +52,118 @@ def test_path_collisions_and_agreement():
     greedy = np.zeros((3, 2), dtype=bool)
     greedy[[0, 1, 2], [0, 1, 0]] = True
     optimal = np.array([[True, False], [True, False], [True, True]])
-    assert policy_agreement(None, greedy, optimal, np.array([True, True, True])) == pytest.approx(
-        2 / 3
+    everywhere = np.array([True, True, True])
+    assert policy_agreement(greedy, optimal, everywhere) == pytest.approx(2 / 3)
+    assert policy_agreement(greedy, optimal, np.array([True, False, True])) == 1.0
+    # an (S,) integer policy is its one-hot mask
+    assert policy_agreement(np.array([0, 1, 1]), optimal, everywhere) == pytest.approx(2 / 3)
+    with pytest.warns(DeprecationWarning, match="mdp argument is unused"):
+        old = policy_agreement(mdp, greedy, optimal, everywhere)
+    assert old == pytest.approx(2 / 3)
+    with pytest.raises(ValueError, match="cells"):
+        policy_agreement(greedy, optimal, np.array([True, True]))
+
+
+def test_run_seeds_are_spawned_children_shared_by_every_caller():
+    seeds = run_seeds(0, 4)
+    assert len(seeds) == 4 == len(set(seeds)) and all(isinstance(x, int) for x in seeds)
+    assert run_seeds(0, 4) == seeds and run_seeds(0, 2) == seeds[:2]  # prefix-stable
+    assert set(run_seeds(1, 4)).isdisjoint(seeds)
+    child = np.random.SeedSequence(0).spawn(4)[3]
+    assert seeds[3] == int(child.generate_state(1, np.uint64)[0])
+    with pytest.raises(ValueError, match="seed"):
+        run_seeds(-1, 2)
+    with pytest.raises(TypeError, match="seed"):
+        run_seeds(1.5, 2)
+    with pytest.raises(ValueError, match="runs"):
+        run_seeds(0, 0)
+
+
+def test_reachable_cells_are_the_grids():
+    grid = maps.wei_ni_2019()
+    np.testing.assert_array_equal(_reachable(grid.to_mdp()), grid.reachable)
+    # a walled-off pocket is free but unreachable
+    walled = GridWorld.from_ascii("S..##\n...#.\n..G##")
+    pocket = walled.state_of[1, 4]
+    reach = _reachable(walled.to_mdp())
+    np.testing.assert_array_equal(reach, walled.reachable)
+    assert not reach[pocket] and reach.sum() == walled.n_states - 1
+    # the chain: every state reachable from 0 when moving right is possible
+    assert _reachable(chain(0.5)).all()
+
+
+LINE = """
+S.....
+......
+.....G
+"""
+
+
+def test_distance_to_path():
+    grid = GridWorld.from_ascii(LINE)
+    path = [grid.state_of[0, c] for c in range(6)]  # the top row
+    d = distance_to_path(grid, path)
+    np.testing.assert_array_equal(d.reshape(3, 6), [[0] * 6, [1] * 6, [2] * 6])
+    # cells instead of states; the metric
+    d2 = distance_to_path(grid, np.array([[0, 0]]), metric="euclidean")
+    assert d2[grid.state_of[2, 2]] == pytest.approx(np.hypot(2, 2))
+    assert distance_to_path(grid, np.array([[0, 0]]))[grid.state_of[2, 2]] == 2
+    with pytest.raises(TypeError, match="GridWorld"):
+        distance_to_path(grid.to_mdp(), path)
+    with pytest.raises(ValueError, match="metric"):
+        distance_to_path(grid, path, metric="manhattan")
+    with pytest.raises(ValueError, match="path"):
+        distance_to_path(grid, [])
+
+
+def test_agreement_by_distance_counts_each_band():
+    grid = GridWorld.from_ascii(LINE)
+    S, A = grid.n_states, grid.n_actions
+    path = np.array([[0, c] for c in range(6)])
+    optimal = np.zeros((S, A), dtype=bool)
+    optimal[:, 1] = True  # "right" is optimal everywhere
+    policy = np.full(S, 1)
+    row = grid.cells[:, 0]
+    policy[(row == 2) & (grid.cells[:, 1] < 3)] = 3  # wrong in half of row 2
+    goal = grid.state_of[2, 5]
+    counted = grid.reachable.copy()
+    counted[goal] = False
+    # rows 0-1 (distance <= 1): 12 cells, all right; row 2 (distance 2): 5 counted
+    # (the goal is not), 2 right
+    shares = agreement_by_distance(grid, policy, optimal, path, bins=((0, 1), (2, 2)))
+    np.testing.assert_allclose(shares, [1.0, 2 / 5])
+    # a mask gives the same; a stack of runs keeps its axis; an empty bin is NaN
+    mask = np.eye(A, dtype=bool)[policy]
+    both = agreement_by_distance(
+        grid, np.stack([mask, optimal]), optimal, path, bins=((0, 1), (2, 2), (3, 9))
     )
+    np.testing.assert_allclose(both[:, :2], [[1.0, 2 / 5], [1.0, 1.0]])
+    assert np.isnan(both[:, 2]).all()
+    # the same numbers as policy_agreement on the same zones
+    d = distance_to_path(grid, path)
+    assert shares[1] == pytest.approx(policy_agreement(policy, optimal, counted & (d == 2)))
+    with pytest.raises(ValueError, match="bins"):
+        agreement_by_distance(grid, policy, optimal, path, bins=((3, 1),))
+    with pytest.raises(ValueError, match="greedy_actions"):
+        agreement_by_distance(grid, policy[:-1], optimal, path)
+
+
+def test_agreement_by_distance_on_the_default_map_matches_zones():
+    grid = maps.wei_ni_2019()
+    mdp = grid.to_mdp()
+    opt = mqteach.value_iteration(mdp, (0.5, 0.5))
+    path = mqteach.most_likely_path(mdp, opt.policy)
+    near, far = agreement_by_distance(grid, opt.optimal_actions, opt.optimal_actions, path)
+    assert near == far == 1.0  # the optimal policy is right everywhere
+    r = mqteach.train(mdp, strategy="softmax", episodes=300, seed=0)
+    shares = agreement_by_distance(grid, r.greedy_actions(), opt.optimal_actions, path)
+    d = distance_to_path(grid, path)
+    cells = grid.reachable & ~mdp.terminal
+    for (lo, hi), share in zip(NEAR_FAR_BINS, shares, strict=True):
+        zone = cells & (d >= lo) & (d <= hi)
+        assert share == pytest.approx(
+            policy_agreement(r.greedy_actions(), opt.optimal_actions, zone)
+        )
 
 
 @pytest.fixture(scope="module")
@@ -65,6 +181,7 @@ def test_run_experiment_is_seeded(small):
     assert small.curves["softmax"].shape == (3, 400)
     # the same per-run seeds for every strategy
     assert len(set(small.seeds)) == 3
+    assert small.seeds == run_seeds(1, 3)
 
 
 def test_summary_and_claims_are_measured(small):

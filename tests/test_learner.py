@@ -7,8 +7,14 @@ from mqteach import MOMDP, Outcomes, maps, policy_evaluation, value_iteration
 from mqteach.experiment import expected_steps
 from mqteach.learner import DEFAULT_MAX_STEPS, train
 from mqteach.schedules import ExponentialDecay
-from mqteach.selection import epsilon_greedy_probs, softmax_probs
-from mqteach.strategies import DEFAULT_ADAPTIVE_EPSILON, DEFAULT_TAU, EpsilonGreedy, Softmax
+from mqteach.selection import epsilon_greedy_probs, roulette_probs, softmax_probs
+from mqteach.strategies import (
+    DEFAULT_ADAPTIVE_EPSILON,
+    DEFAULT_TAU,
+    EpsilonGreedy,
+    Roulette,
+    Softmax,
+)
 
 
 @pytest.fixture(scope="module")
@@ -152,6 +158,48 @@ def test_generic_gymnasium_env():
     np.testing.assert_array_equal(r.Q, r2.Q)
 
 
+def test_the_default_seed_is_zero_and_reproducible(wei_ni):
+    a = train(wei_ni, episodes=30)
+    b = train(wei_ni, episodes=30, seed=0)
+    np.testing.assert_array_equal(a.Q, b.Q)
+    np.testing.assert_array_equal(a.steps, b.steps)
+    assert not np.array_equal(a.steps, train(wei_ni, episodes=30, seed=1).steps)
+
+
+def test_q_init_is_used_and_must_be_finite(wei_ni):
+    r = train(wei_ni, strategy="greedy", episodes=1, seed=0, q_init=-5.0, max_steps=3)
+    assert np.count_nonzero(r.Q != -5.0) <= 3 * 2  # only the 3 updated (s, a) moved
+    for bad in (np.inf, -np.inf, np.nan):
+        with pytest.raises(ValueError, match="q_init"):
+            train(wei_ni, episodes=1, q_init=bad)
+    with pytest.raises(TypeError, match="q_init"):
+        train(wei_ni, episodes=1, q_init="zero")
+
+
+def test_greedy_actions_is_the_dp_near_tie_mask(wei_ni):
+    from mqteach.dp import TIE_TOL, greedy
+
+    r = train(wei_ni, episodes=50, seed=4)
+    v = r.values
+    np.testing.assert_array_equal(r.greedy_actions(), greedy(v)[1])
+    # every state has its argmax in the mask, and a clear loser is out of it
+    assert r.greedy_actions()[np.arange(wei_ni.n_states), r.policy].all()
+    Q = np.zeros((1, 3, 2))
+    Q[0, 1] = -1e-12  # a near-tie (within TIE_TOL): in
+    Q[0, 2] = -10 * TIE_TOL  # out
+    fake = type(r)(
+        Q,
+        *(getattr(r, k) for k in ("steps", "returns", "collisions")),
+        r.exploration,
+        r.strategy,
+        r.weights,
+        r.alpha,
+        r.gamma,
+        r.max_steps,
+    )
+    np.testing.assert_array_equal(fake.greedy_actions(), [[True, True, False]])
+
+
 def test_bad_arguments(wei_ni):
     with pytest.raises(ValueError, match="strategy"):
         train(wei_ni, strategy="boltzmann")
@@ -204,22 +252,30 @@ def test_outcomes_are_sampled_with_their_probabilities(numba, monkeypatch):
     assert np.all(np.abs(freq - p) <= 5 * np.sqrt(p * (1 - p) / n))
 
 
+COSTS = np.array([-1.0, -0.5, -0.8, -0.2])
+GAINS = np.array([1.0, 0.5, 0.8, 0.2])
+
+
 @pytest.mark.parametrize(
-    "strategy, probs",
+    "strategy, probs, r_a, q_init",
     [
-        (Softmax(0.5), lambda q: softmax_probs(q, (1, 0), 0.5)),
-        (EpsilonGreedy(0.3), lambda q: epsilon_greedy_probs(q, (1, 0), 0.3)),
+        (Softmax(0.5), lambda q: softmax_probs(q, (1, 0), 0.5), COSTS, 0.0),
+        (EpsilonGreedy(0.3), lambda q: epsilon_greedy_probs(q, (1, 0), 0.3), COSTS, 0.0),
+        # roulette needs fitness >= 0, and an optimistic start (q_init 2 > every r_a):
+        # an untried action of fitness 0 would never be drawn
+        (Roulette(), lambda q: roulette_probs(q, (1, 0)), GAINS, 2.0),
     ],
 )
-def test_compiled_selection_follows_the_pure_rules(strategy, probs):
+def test_compiled_selection_follows_the_pure_rules(strategy, probs, r_a, q_init):
     # A bandit: action a ends the episode with reward r_a. With alpha = 1, Q(a) = r_a
     # after a's first try, so the action frequencies are the rule's probabilities at Q.
-    r_a = np.array([-1.0, -0.5, -0.8, -0.2])
     mdp = one_step_mdp(np.ones((4, 1)), r_a[:, None, None] * np.array([1.0, 0.0]))
     n = 20_000
-    res = train(mdp, weights=(1, 0), strategy=strategy, episodes=n, alpha=1.0, seed=1)
+    res = train(
+        mdp, weights=(1, 0), strategy=strategy, episodes=n, alpha=1.0, seed=1, q_init=q_init
+    )
     np.testing.assert_allclose(res.Q[0, :, 0], r_a)
-    chosen = np.rint(res.returns[:, 0] * 10).astype(int)  # -10, -5, -8, -2
+    chosen = np.rint(res.returns[:, 0] * 10).astype(int)  # 10 r_a: one code per action
     codes = np.rint(r_a * 10).astype(int)
     tail = chosen[1000:]  # once every action has been tried
     freq = np.array([(tail == c).mean() for c in codes])

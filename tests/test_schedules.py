@@ -29,10 +29,31 @@ def test_exponential_decay_values_and_floor():
     assert exponential_decay(100, 1.0, 0.01, 0.5) == 0.01
 
 
-def test_reaching_hits_the_floor_exactly_there():
+def test_reaching_hits_the_floor_exactly_at_the_last_episode_of_the_run():
     s = ExponentialDecay.reaching(2.0, 0.02, 100)
+    assert s.rate == pytest.approx(0.01 ** (1 / 99))
     v = s.values(150)
-    assert v[99] > 0.02 and v[100] == pytest.approx(0.02) and v[-1] == 0.02
+    assert v[0] == 2.0 and v[98] > 0.02 and v[99] == 0.02 and v[-1] == 0.02
+
+
+@pytest.mark.parametrize("n", [2, 3, 7, 10, 100, 999, 1000])
+@pytest.mark.parametrize("start, floor", [(1.0, 0.1), (1.0, 0.001), (2.0, 0.02), (0.3, 0.2999)])
+def test_linear_and_exponential_decays_over_n_episodes_agree_on_when(n, start, floor):
+    # "A decay over n episodes": start at episode 0, exactly floor from episode n - 1.
+    for sched in (LinearDecay(start, floor, n), ExponentialDecay.reaching(start, floor, n)):
+        v = sched.values(n + 5)
+        assert v[0] == start
+        assert v[n - 2] > floor and np.all(v[n - 1 :] == floor), sched
+        assert np.all(np.diff(v) <= 0)
+
+
+def test_a_decay_needs_two_episodes():
+    with pytest.raises(ValueError, match="episodes must be an integer >= 2"):
+        LinearDecay(1.0, 0.1, 1)
+    with pytest.raises(ValueError, match="episodes must be an integer >= 2"):
+        ExponentialDecay.reaching(1.0, 0.1, 1)
+    with pytest.raises(ValueError, match="floor"):
+        ExponentialDecay.reaching(1.0, 0.0, 10)
 
 
 @pytest.mark.parametrize(

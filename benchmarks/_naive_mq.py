@@ -5,6 +5,9 @@ the caller; the same semantics as :func:`mqteach.learner.train` (epsilon-greedy 
 softmax selection on the SOF, greedy a* with random ties, vector TD update of all m
 components, outcomes sampled from ``mdp.outcomes`` by inverse CDF, step limit).
 Only its speed is compared: its random stream differs from the library's.
+
+A reference, not a benchmark: ``benchmarks.learning`` times it against the library
+(the leading underscore keeps ``python -m benchmarks`` from running it on its own).
 """
 
 from __future__ import annotations
