@@ -1,17 +1,21 @@
-"""A fast approximation of the continuous danger field, for the planners' inner loop.
+"""The continuous danger field in plain Python, for the planners' inner loop.
 
 OMPL's optimising planners evaluate the cost of a motion tens of thousands of
 times per plan (RRT* rewires every new node against its neighbours), and each
-exact :meth:`mqteach.continuous.ContinuousWorld.danger` call loops over every
-zone. So the planners use the field sampled once on a raster (spacing
-``h / RASTER_PER_CELL``), interpolated bilinearly in plain Python, and integrate
-it along a motion with the midpoint rule on sub-segments of at most
+numpy call of :meth:`mqteach.continuous.ContinuousWorld.danger` costs microseconds
+of overhead for one point. So the planners sample the field once on a raster
+(spacing ``h / RASTER_PER_CELL``), interpolate it bilinearly in plain Python, and
+integrate it along a motion with the midpoint rule on sub-segments of at most
 ``h / SAMPLES_PER_CELL``:
 
     int_a^b danger ds  ~=  (L / n) sum_{i=0}^{n-1} danger(a + (i + 1/2) (b - a) / n),
     n = ceil(L / (h / SAMPLES_PER_CELL)).
 
-Only the planner's search uses this; a returned plan's cost is measured exactly
+The world's field is itself bilinear between cell centres (constant beyond the outer
+ones); with an even ``RASTER_PER_CELL`` every centre is a raster node, so each raster
+square lies inside one bilinear piece and :meth:`DangerField.at` equals
+``world.danger`` exactly (up to rounding): the midpoint rule is the only
+approximation. A returned plan's cost is measured on ``world.danger`` itself
 (:func:`baselines.plan.continuous_path_cost`, Simpson at 0.01 cells).
 """
 
@@ -19,7 +23,7 @@ from __future__ import annotations
 
 import math
 
-RASTER_PER_CELL = 8
+RASTER_PER_CELL = 8  # even: the cell centres are raster nodes (module docstring)
 SAMPLES_PER_CELL = 2
 
 

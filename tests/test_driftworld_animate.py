@@ -8,10 +8,11 @@ import pytest
 
 import mqteach
 from mqteach.continuous import ContinuousWorld
-from mqteach.driftworld import LearnedPolicy, PlanFollower, make_current
+from mqteach.driftworld import LearnedPolicy, PlanFollower, Robot, make_current
 from mqteach.driftworld.animate import animate_episodes, save_gif, side_by_side
 from mqteach.driftworld.evaluate import evaluate, summarise
 from mqteach.driftworld.figures import plot_current, plot_episodes, plot_sweep
+from mqteach.driftworld.simulate import DT
 
 pytest.importorskip("matplotlib")
 # Animations inspected frame by frame are never rendered in full, on purpose.
@@ -51,10 +52,20 @@ def test_animation_frames_follow_the_episodes(setup):
     from mqteach.driftworld.figures import current_grid
 
     X, Y = current_grid(world, 2.0)
-    t_last = (n - 1) * 0.05
+    t_last = (n - 1) * DT
     q = anim.artists["arrows"][0]
     np.testing.assert_allclose(q.U, water.field(X, Y, t_last)[0].ravel())
     assert not np.allclose(q.U, water.field(X, Y, 0.0)[0].ravel())
+
+
+def test_robot_disc_has_the_robots_radius(setup):
+    world, water, ctrls = setup
+    anim = side_by_side(world, water, ctrls[:1], seed=2, stride=50, time_limit=2.0)
+    assert anim.artists["robots"][0].radius == pytest.approx(Robot().radius / world.cell_size)
+    big = Robot(radius=0.45)
+    anim = side_by_side(world, water, ctrls[:1], seed=2, stride=50, time_limit=2.0, robot=big)
+    assert anim.artists["robots"][0].radius == pytest.approx(0.45 / world.cell_size)
+    assert anim.artists["arrows"][0].get_gid() == "current"  # figures.draw_current's quiver
 
 
 def test_max_frames_and_gif(setup, tmp_path):

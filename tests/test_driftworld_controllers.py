@@ -12,6 +12,7 @@ import pytest
 import mqteach
 from mqteach.continuous import ContinuousWorld
 from mqteach.driftworld import (
+    ConstantThrust,
     LearnedPolicy,
     PlanFollower,
     ReplanningAStar,
@@ -158,3 +159,42 @@ def test_a_move_off_the_grid_gives_no_thrust_along_it(world):
     ep = simulate(world, water, up, start=(0.5, 0.5), start_jitter=0.0, time_limit=1.0)
     assert ep.metrics["collisions"] == 0 and 0.6 < ep.positions[-1, 1] < 1.0
     assert np.all(ep.thrusts[:, 1] == 0.0)  # still in row 0: never a thrust north-south
+
+
+def test_replanning_shortcut_checks_the_whole_segment_exactly():
+    # one obstacle cell, the square [5, 6] x [5, 6]; a segment passing its corner (5, 5)
+    # at 0.3 m (less than radius 0.3 + margin 0.05) between its 9 equally spaced points,
+    # each of which is 0.42 m or more from the square
+    text = "\n".join(
+        "".join("#" if (r, c) == (5, 5) else "S" if (r, c) == (9, 0) else "G"
+                if (r, c) == (0, 9) else "." for c in range(10))
+        for r in range(10)
+    )  # fmt: skip
+    world = ContinuousWorld.from_grid(mqteach.GridWorld.from_ascii(text))
+    ctrl = ReplanningAStar(world, every=1.0)
+    ctrl.reset(world, Robot(), np.random.default_rng(0))
+    off = 0.3 * math.sqrt(2)
+    a, b = (1.0, 9.0 - off), (9.0, 1.0 - off)
+    samples = np.linspace(0, 1, 9)[:, None] * np.subtract(b, a) + a
+    assert world.obstacles[0].distance(*samples.T).min() > 0.4  # sampling would pass it
+    assert not ctrl._clear(*a, b)
+    # 0.4 m from the corner: clear; and a segment ending within the margin of a wall is not
+    a2, b2 = (1.0, 9.0 - 0.4 * math.sqrt(2)), (9.0, 1.0 - 0.4 * math.sqrt(2))
+    assert ctrl._clear(*a2, b2)
+    assert not ctrl._clear(1.0, 9.0, (9.7, 9.0))  # 0.3 m from the east border
+
+
+def test_constant_thrust_is_open_loop_and_validated():
+    ctrl = ConstantThrust((1.5, -0.5))
+    assert ctrl.thrust(3.0, 4.0, 9.0, 9.0, 1e6) == (1.5, -0.5)
+    steps = ConstantThrust([(1.0, (2.0, 0.0)), (3.0, (0.0, 2.0))])
+    assert [steps.thrust(0, 0, 0, 0, t) for t in (0.0, 0.99, 1.0, 2.9, 3.0)] == [
+        (2.0, 0.0), (2.0, 0.0), (0.0, 2.0), (0.0, 2.0), (0.0, 0.0)
+    ]  # fmt: skip
+    assert ConstantThrust().thrust(0, 0, 0, 0, 0.0) == (0.0, 0.0)
+    with pytest.raises(ValueError, match="increasing times"):
+        ConstantThrust([(3.0, (1.0, 0.0)), (1.0, (0.0, 0.0))])
+    with pytest.raises(ValueError, match="finite forces"):
+        ConstantThrust((math.inf, 0.0))
+    with pytest.raises(TypeError, match="thrust must be an"):
+        ConstantThrust("east")

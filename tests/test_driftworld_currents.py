@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import mqteach
+from mqteach.actions import MOVES_8
 from mqteach.continuous import ContinuousWorld
 from mqteach.driftworld.currents import (
     CURRENTS,
@@ -147,14 +148,85 @@ def test_discretise_grid_drift_is_the_grid_itself(world):
     np.testing.assert_allclose(d.to_mdp().P, grid.to_mdp().P)
 
 
-def test_discretise_uniform_stream_and_cap(world):
+OPEN = """
+.....G....
+..........
+..........
+..........
+..........
+..........
+..........
+..........
+..........
+....S.....
+"""
+
+
+DOWN = MOVES_8.index((1, 0))
+
+
+def expected_displacement(d):
+    """(H, W) cells per move the discretised drift carries the robot on average."""
+    return d.drift_prob * np.hypot(d.drift[..., 0], d.drift[..., 1])
+
+
+def test_discretise_uniform_stream_matches_the_physics_without_clipping(world):
     d = discretise(make_current("uniform", world, 0.5, seed=0), Robot(max_thrust=4.0))
     assert np.all(d.drift == (-1, 0))
     np.testing.assert_allclose(d.drift_prob, 0.25)  # 0.5 m/s over a 2 m/s top speed
-    d = discretise(make_current("uniform", world, 5.0, seed=0), cap=0.9)
-    np.testing.assert_allclose(d.drift_prob, 0.9)
-    with pytest.raises(ValueError, match="cap"):
-        discretise(make_current("uniform", world, 1.0), cap=1.0)
+    # above the top speed: k = ceil(m) cells with p = m / k, so the mean is m cells per
+    # move and every strength is a different MDP (no cap at 0.95)
+    open_world = ContinuousWorld.from_grid(mqteach.GridWorld.from_ascii(OPEN))
+    for strength, k, p in ((0.95, 1, 0.95), (1.5, 2, 0.75), (2.5, 3, 2.5 / 3), (3.0, 3, 1.0)):
+        d = discretise(make_current("uniform", open_world, strength, seed=0))
+        assert np.all(d.drift == (-k, 0)), strength
+        np.testing.assert_allclose(d.drift_prob, p, rtol=1e-12)
+        np.testing.assert_allclose(expected_displacement(d), strength, rtol=1e-12)
+    # heading straight upstream (south) against 1.5 m/s: one cell forward w.p. 1/4, one
+    # back (2 - 1) w.p. 3/4, on average 1 - m = -0.5 cells per move, as the physics
+    mdp = discretise(make_current("uniform", open_world, 1.5, seed=0)).to_mdp()
+    g = open_world.grid
+    s = g.state_of[5, 4]
+    rows = g.cells[:, 0]
+    assert mdp.P[s, DOWN] @ rows - 5 == pytest.approx(-0.5)
+    assert mdp.P[s, DOWN, g.state_of[6, 4]] == pytest.approx(0.25)
+    assert mdp.P[s, DOWN, g.state_of[4, 4]] == pytest.approx(0.75)
+
+
+def test_discretise_diagonal_current_matches_the_displacement_in_metres():
+    world = ContinuousWorld.from_grid(mqteach.GridWorld.from_ascii(OPEN))
+    # flowing south-east (x east, y south): the diagonal drift (1, 1), a step of sqrt 2
+    for strength, k in ((0.5, 1), (2.0, 2)):
+        d = discretise(make_current("uniform", world, strength, seed=0, direction=(1, 1)))
+        assert np.all(d.drift == (k, k))
+        np.testing.assert_allclose(d.drift_prob, strength / (k * math.sqrt(2)), rtol=1e-12)
+        np.testing.assert_allclose(expected_displacement(d), strength, rtol=1e-12)
+    # a 4-action grid gets the same (8-connected) drift direction
+    g4 = mqteach.GridWorld.from_ascii(OPEN, actions=4)
+    d = discretise(make_current("uniform", ContinuousWorld.from_grid(g4), 0.5, direction=(1, 1)))
+    assert np.all(d.drift == (1, 1)) and d.n_actions == 4
+
+
+def test_discretise_says_when_the_current_closes_the_way(world):
+    # a northward stream at exactly the top speed: no move makes way south (p = 1),
+    # and the goal of this map lies south of its start
+    south = ContinuousWorld.from_grid(mqteach.GridWorld.from_ascii("..S..\n.....\n..G.."))
+    assert south.grid.goal[0] > south.grid.start[0]
+    with pytest.raises(ValueError, match="leaves the goal unreachable"):
+        discretise(make_current("uniform", south, 1.0, seed=0))
+    # just below the top speed the way is open (the current does not always act)
+    assert discretise(make_current("uniform", south, 0.99, seed=0)).drift_prob.max() < 1
+    with pytest.raises(TypeError, match="robot must be a Robot"):
+        discretise(make_current("uniform", world, 1.0), robot=1.0)
+
+
+def test_default_seed_is_zero_and_none_draws_fresh_water(world):
+    a, b = make_current("double-gyre", world, 1.0), make_current("double-gyre", world, 1.0)
+    zero = make_current("double-gyre", world, 1.0, seed=0)
+    assert a.seed == 0 and a.phase == b.phase == zero.phase
+    assert a.gust_at(7.3) == zero.gust_at(7.3)
+    fresh = [make_current("double-gyre", world, 1.0, seed=None) for _ in range(2)]
+    assert fresh[0].phase != fresh[1].phase
 
 
 def test_bad_current_input(world):

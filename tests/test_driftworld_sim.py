@@ -10,7 +10,7 @@ import pytest
 
 import mqteach
 from mqteach.continuous import ContinuousWorld
-from mqteach.driftworld import LearnedPolicy, Robot, make_current, simulate
+from mqteach.driftworld import ConstantThrust, LearnedPolicy, Robot, make_current, simulate
 from mqteach.driftworld.world import PhysicsWorld
 
 OPEN = """
@@ -39,24 +39,6 @@ S..333....
 """
 
 
-class Constant:
-    """Apply a fixed thrust schedule: [(until_t, (fx, fy)), ...]."""
-
-    label = "constant"
-
-    def __init__(self, schedule):
-        self.schedule = schedule
-
-    def reset(self, world, robot, rng):
-        pass
-
-    def thrust(self, x, y, vx, vy, t):
-        for until, f in self.schedule:
-            if t < until:
-                return f
-        return (0.0, 0.0)
-
-
 def make(text):
     return ContinuousWorld.from_grid(mqteach.GridWorld.from_ascii(text))
 
@@ -74,9 +56,7 @@ def discrete_positions(x0, force, robot, current, dt, n):
 def test_full_thrust_in_still_water_matches_closed_form():
     world, robot = make(OPEN), Robot()
     water = make_current("uniform", world, 0.0, seed=0)
-    ep = simulate(
-        world, water, Constant([(99, (2.0, 0.0))]), robot, time_limit=3.0, start_jitter=0.0
-    )
+    ep = simulate(world, water, ConstantThrust((2.0, 0.0)), robot, time_limit=3.0, start_jitter=0.0)
     n = len(ep.times) - 1
     assert n == 60
     expected = discrete_positions(world.start, (2.0, 0.0), robot, (0.0, 0.0), 0.05, n)
@@ -95,7 +75,7 @@ def test_full_thrust_in_still_water_matches_closed_form():
 def test_the_current_acts_through_drag():
     world, robot = make(OPEN), Robot()
     water = make_current("uniform", world, 0.5, seed=0, gust=0.0)  # north, -y
-    ep = simulate(world, water, Constant([]), robot, time_limit=2.0, start_jitter=0.0)
+    ep = simulate(world, water, ConstantThrust(), robot, time_limit=2.0, start_jitter=0.0)
     expected = discrete_positions(world.start, (0.0, 0.0), robot, (0.0, -0.5), 0.05, 40)
     np.testing.assert_allclose(ep.positions[-1], expected, atol=1e-9)
     assert ep.metrics["energy"] == 0.0
@@ -105,7 +85,7 @@ def test_thrust_is_clipped_to_the_limit():
     world, robot = make(OPEN), Robot(max_thrust=1.0)
     water = make_current("uniform", world, 0.0)
     ep = simulate(
-        world, water, Constant([(99, (30.0, 40.0))]), robot, time_limit=1.0, start_jitter=0.0
+        world, water, ConstantThrust((30.0, 40.0)), robot, time_limit=1.0, start_jitter=0.0
     )
     np.testing.assert_allclose(np.hypot(*ep.thrusts.T), 1.0)
     np.testing.assert_allclose(ep.thrusts[0], (0.6, 0.8))
@@ -116,16 +96,16 @@ def test_collisions_are_counted_per_contact():
     world = make(WALLED)
     water = make_current("uniform", world, 0.0)
     # east into the wall block at x = 5, pressing: one contact however long it lasts
-    ep = simulate(world, water, Constant([(99, (2.0, 0.0))]), time_limit=8.0, start_jitter=0.0)
+    ep = simulate(world, water, ConstantThrust((2.0, 0.0)), time_limit=8.0, start_jitter=0.0)
     assert ep.metrics["collisions"] == 1
     assert ep.positions[:, 0].max() <= 5.0 - 0.3 + 0.01  # the disc stays out (pymunk's slop)
     assert 2.0 < ep.metrics["contact_time"] < 8.0
     # east, back west, east again: two contacts
     sched = [(6.0, (2.0, 0.0)), (8.0, (-2.0, 0.0)), (14.0, (2.0, 0.0))]
-    ep = simulate(world, water, Constant(sched), time_limit=14.0, start_jitter=0.0)
+    ep = simulate(world, water, ConstantThrust(sched), time_limit=14.0, start_jitter=0.0)
     assert ep.metrics["collisions"] == 2
     # the border is a wall too: north from the top row
-    ep = simulate(world, water, Constant([(99, (0.0, -2.0))]), time_limit=3.0, start_jitter=0.0)
+    ep = simulate(world, water, ConstantThrust((0.0, -2.0)), time_limit=3.0, start_jitter=0.0)
     assert ep.metrics["collisions"] == 1
     assert ep.positions[:, 1].min() >= 0.3 - 0.01
 
@@ -133,7 +113,7 @@ def test_collisions_are_counted_per_contact():
 def test_unsafe_time_integrates_the_cells_visited():
     world = make(ZONES)
     water = make_current("uniform", world, 0.0)
-    ep = simulate(world, water, Constant([(99, (2.0, 0.0))]), time_limit=6.0, start_jitter=0.0)
+    ep = simulate(world, water, ConstantThrust((2.0, 0.0)), time_limit=6.0, start_jitter=0.0)
     cells = [world.to_cell(x, y) for x, y in ep.positions[1:]]
     levels = np.array([world.grid.danger[c] for c in cells])
     assert ep.metrics["unsafe_time"] == pytest.approx(0.05 * np.count_nonzero(levels))
@@ -183,7 +163,7 @@ def test_start_jitter_stays_in_its_disc():
     water = make_current("uniform", world, 0.0)
     starts = np.array(
         [
-            simulate(world, water, Constant([]), time_limit=0.05, seed=s).positions[0]
+            simulate(world, water, ConstantThrust(), time_limit=0.05, seed=s).positions[0]
             for s in range(50)
         ]
     )
@@ -194,13 +174,15 @@ def test_start_jitter_stays_in_its_disc():
 def test_start_anywhere_free():
     world = make(OPEN)
     water = make_current("uniform", world, 0.0)
-    ep = simulate(world, water, Constant([]), time_limit=0.1, start=(4.5, 2.5), start_jitter=0.0)
+    ep = simulate(
+        world, water, ConstantThrust(), time_limit=0.1, start=(4.5, 2.5), start_jitter=0.0
+    )
     assert tuple(ep.positions[0]) == (4.5, 2.5)
     walled = make(WALLED)
     with pytest.raises(ValueError, match="start"):
-        simulate(walled, make_current("uniform", walled, 0.0), Constant([]), start=(5.1, 0.5))
+        simulate(walled, make_current("uniform", walled, 0.0), ConstantThrust(), start=(5.1, 0.5))
     with pytest.raises(TypeError, match="start"):
-        simulate(world, water, Constant([]), start="corner")
+        simulate(world, water, ConstantThrust(), start="corner")
 
 
 def test_physics_world_builds_walls_and_robot():
@@ -219,9 +201,9 @@ def test_bad_robot_and_simulation_input():
     world = make(OPEN)
     water = make_current("uniform", world, 0.0)
     with pytest.raises(ValueError, match="dt"):
-        simulate(world, water, Constant([]), dt=0)
+        simulate(world, water, ConstantThrust(), dt=0)
     with pytest.raises(TypeError, match="robot"):
-        simulate(world, water, Constant([]), robot="fast")
+        simulate(world, water, ConstantThrust(), robot="fast")
     other = make(OPEN)
     with pytest.raises(ValueError, match="same world"):
-        simulate(other, water, Constant([]))
+        simulate(other, water, ConstantThrust())

@@ -98,7 +98,7 @@ def test_segment_rect_distance_matches_sampling(ax, ay, bx, by):
     exact = segment_rect_distance(ax, ay, bx, by, rect)
     step = math.hypot(bx - ax, by - ay) / 4000
     assert exact <= sampled + 1e-12
-    assert exact >= sampled - step  # the sampled minimum is at most half a step away
+    assert exact >= sampled - step - 1e-12  # the sampled minimum: at most half a step away
     assert point_rect_distance(ax, ay, rect) == pytest.approx(float(Rect(*rect).distance(ax, ay)))
 
 
@@ -124,13 +124,15 @@ def test_frozen_checker_accepts_only_the_given_points():
     assert checker.motion_free(1.0, 1.0, 5.0, 5.0) and not checker.motion_free(2, 2, 5, 5)
 
 
-def test_danger_field_approximates_the_world():
+def test_danger_field_is_the_world_field_and_integrates_it():
     values, spacing = danger_raster(WORLD)
     field = DangerField(values, spacing, WORLD.cell_size)
     rng = np.random.default_rng(0)
-    pts = rng.uniform(0, 20, (500, 2))
+    pts = np.vstack([rng.uniform(0, 20, (500, 2)), rng.uniform(-1, 21, (50, 2))])
     err = [abs(field.at(x, y) - float(WORLD.danger(x, y))) for x, y in pts]
-    assert max(err) < 0.05  # bilinear on an eighth-of-a-cell raster, levels up to 3
+    # both bilinear between cell centres, the centres raster nodes: exact
+    assert max(err) < 1e-12
+    assert max(WORLD.danger(*pts.T)) > 1.0  # the test points do meet danger
     for _ in range(50):
         a = rng.uniform(0, 20, 4)
         exact = -continuous_path_cost(WORLD, [a[:2], a[2:]])[1]

@@ -5,13 +5,14 @@
 pymunk is imported only when a space is built.
 """
 
-from .controllers import LearnedPolicy, PlanFollower, ReplanningAStar
+from .controllers import ConstantThrust, LearnedPolicy, PlanFollower, ReplanningAStar
 from .currents import CURRENTS, Current, make_current
 from .robot import Robot
 from .simulate import METRICS, Episode, simulate
 
 __all__ = [
     "CURRENTS",
+    "ConstantThrust",
     "METRICS",
     "Current",
     "Episode",

@@ -23,20 +23,26 @@ def animate_episodes(
     panel_size: float = 3.6,
     interval: int = 60,
     dpi: int = 80,
+    robot=None,
 ):
     """A FuncAnimation of ``episodes`` (a list or dict of :class:`Episode`), one
     panel each, every ``stride``-th step a frame (a larger stride if needed to keep
-    to ``max_frames``, plus the last step); the current drawn every ``spacing`` cells.
-    ``anim.frame_steps`` lists the step shown in each frame."""
+    to ``max_frames``, plus the last step); the current drawn every ``spacing`` cells
+    (:func:`~mqteach.driftworld.figures.draw_current`), the robot as a disc of its
+    radius (``robot``, default ``Robot()``). ``anim.frame_steps`` lists the step
+    shown in each frame."""
     from matplotlib.animation import FuncAnimation
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
     from matplotlib.patches import Circle
 
     from ..plotting import color_of, plot_map
-    from .figures import current_grid
+    from .figures import current_grid, draw_current
+    from .robot import Robot
+    from .simulate import DT
 
     stride = check_positive_int("stride", stride)
+    robot = Robot() if robot is None else robot
     eps = list(episodes.values()) if isinstance(episodes, dict) else list(episodes)
     if not eps:
         raise ValueError("episodes must hold at least one Episode")
@@ -48,7 +54,7 @@ def animate_episodes(
     frames = list(range(0, n, stride))
     if frames[-1] != n - 1:
         frames.append(n - 1)
-    dt = eps[0].times[1] - eps[0].times[0] if len(eps[0].times) > 1 else 0.05
+    dt = eps[0].times[1] - eps[0].times[0] if len(eps[0].times) > 1 else DT
 
     fig = Figure(figsize=(panel_size * len(eps), panel_size + 0.4), dpi=dpi, layout="constrained")
     FigureCanvasAgg(fig)
@@ -57,21 +63,16 @@ def animate_episodes(
     arrows, robots, traces, titles = [], [], [], []
     for ax, ep in zip(axes, eps, strict=True):
         plot_map(world.grid, ax=ax, drift=False, labels=False)
-        U, V = current.field(X, Y, 0.0)
-        arrows.append(
-            ax.quiver(
-                X / h, Y / h, U, V, angles="xy", scale_units="xy", scale=1.0 / (0.8 * spacing),
-                color="#3d7ab8", alpha=0.55, width=0.005, zorder=2, gid="current",
-            )
-        )  # fmt: skip
+        arrows.append(draw_current(current, ax, 0.0, spacing, alpha=0.55, width=0.005))
         color = color_of(ep.label)
         (trace,) = ax.plot([], [], color=color, lw=1.5, zorder=3, gid=f"trace:{ep.label}")
-        robot = Circle(tuple(ep.positions[0] / h), 0.3, color=color, zorder=4, gid="robot")
-        ax.add_patch(robot)
+        disc = Circle(tuple(ep.positions[0] / h), robot.radius / h, color=color, zorder=4)
+        disc.set_gid("robot")
+        ax.add_patch(disc)
         ax.set_xlabel("")
         ax.set_ylabel("")
         traces.append(trace)
-        robots.append(robot)
+        robots.append(disc)
         titles.append(ax.set_title(ep.label, fontsize=9))
 
     def update(frame):
@@ -113,7 +114,7 @@ def side_by_side(world, current, controllers, seed: int = 0, robot=None, **kwarg
     sim = {k: kwargs.pop(k) for k in ("time_limit", "dt") if k in kwargs}
     items = list(controllers.values()) if isinstance(controllers, dict) else list(controllers)
     eps = [simulate(world, current, c, robot=robot, seed=seed, **sim) for c in items]
-    return animate_episodes(world, current, eps, **kwargs)
+    return animate_episodes(world, current, eps, robot=robot, **kwargs)
 
 
 def player(anim, default_mode: str = "once"):

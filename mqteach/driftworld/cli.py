@@ -17,22 +17,10 @@ import importlib.util
 import sys
 
 from .currents import CURRENTS
+from .evaluate import SUMMARY
 from .lineup import DEFAULT_LINEUP, LEARNED, STATIC
 
-COLUMNS = (
-    "strength",
-    "controller",
-    "n",
-    "success_rate",
-    "collisions",
-    "contact_time",
-    "unsafe_time",
-    "unsafe_exposure",
-    "danger_exposure",
-    "path_length",
-    "time_to_goal",
-    "energy",
-)
+COLUMNS = ("strength", "controller", *SUMMARY)
 
 
 def _strength(text: str) -> float:

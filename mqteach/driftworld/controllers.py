@@ -4,6 +4,8 @@ A controller has a ``label``, ``reset(world, robot, rng)`` at the start of an
 episode and ``thrust(x, y, vx, vy, t) -> (fx, fy)`` every step; the simulator clips
 the thrust to the robot's limit. No controller senses the current.
 
+* :class:`ConstantThrust`: a fixed thrust (or a piecewise-constant schedule of
+  them), whatever happens: the open-loop probe of the physics.
 * :class:`PlanFollower`: tracks the waypoints of an offline plan (A*, OMPL) with a
   PD law toward the next waypoint, ``F = kp (w - p) - kd v``; never replans. The
   static baseline: pushed off its path, it steers back to the waypoint it was
@@ -25,7 +27,52 @@ import math
 import numpy as np
 
 from .._checks import _show, check_nonnegative, check_weights
-from ..dp import TIE_TOL
+from ..dp import greedy
+
+
+class ConstantThrust:
+    """Apply a fixed thrust, open loop: ``ConstantThrust((fx, fy))`` pushes with
+    (fx, fy) N for the whole episode (the simulator clips it to the robot's limit).
+
+    Args:
+        thrust: (fx, fy) N, or a schedule ``[(until_t, (fx, fy)), ...]`` with
+            increasing ``until_t`` (s): each thrust until its time, none after the
+            last (an empty schedule: no thrust at all).
+        label: the name in tables and plots.
+    """
+
+    def __init__(self, thrust=(0.0, 0.0), label: str = "constant thrust"):
+        items = list(thrust)
+        if len(items) == 2 and all(_is_number(v) for v in items):
+            items = [(math.inf, items)]
+        try:
+            schedule = [(float(t), (float(f[0]), float(f[1]))) for t, f in items]
+        except (TypeError, ValueError, IndexError):
+            raise TypeError(
+                "thrust must be an (fx, fy) pair or a list of (until_t, (fx, fy)), "
+                f"got {_show(thrust)}"
+            ) from None
+        times = [t for t, _ in schedule]
+        finite = all(math.isfinite(v) for _, f in schedule for v in f)
+        if not finite or any(math.isnan(t) for t in times) or times != sorted(times):
+            raise ValueError(
+                f"thrust must hold finite forces and increasing times, got {_show(thrust)}"
+            )
+        self.schedule = schedule
+        self.label = label
+
+    def reset(self, world, robot, rng) -> None:
+        pass
+
+    def thrust(self, x, y, vx, vy, t):
+        for until, f in self.schedule:
+            if t < until:
+                return f
+        return (0.0, 0.0)
+
+
+def _is_number(v) -> bool:
+    return isinstance(v, int | float | np.number) and not isinstance(v, bool)
 
 
 def _waypoints(plan) -> np.ndarray:
@@ -142,6 +189,7 @@ class ReplanningAStar(PlanFollower):
         super().reset(world, robot, rng)
         self._world = world
         self._radius = robot.radius
+        self._rects = [(r.x0, r.y0, r.x1, r.y1) for r in world.obstacles]
         self._next = 0.0
         self.replans = 0
 
@@ -158,11 +206,15 @@ class ReplanningAStar(PlanFollower):
         return super().thrust(x, y, vx, vy, t)
 
     def _clear(self, x, y, w) -> bool:
-        # 9 points along the segment, each with clearance beyond the robot's radius
-        # plus a small margin (the segment is at most about 1.5 cells long).
-        s = np.linspace(0.0, 1.0, 9)
-        px, py = x + s * (w[0] - x), y + s * (w[1] - y)
-        return bool(np.all(self._world.clearance(px, py) > self._radius + 0.05 * self.cell_size))
+        # The exact distance from the segment to every obstacle and to the border walls
+        # (convex: the ends inside is the segment inside) beyond the robot's radius plus
+        # a small margin.
+        from baselines.clearance import segment_rect_distance
+
+        need = self._radius + 0.05 * self.cell_size
+        if min(self._world.clearance(x, y), self._world.clearance(*w)) <= need:
+            return False
+        return all(segment_rect_distance(x, y, w[0], w[1], r) > need for r in self._rects)
 
 
 class LearnedPolicy:
@@ -235,10 +287,9 @@ class LearnedPolicy:
         (lowest index without one)."""
         if self.q is None:
             return self._fixed.copy()
-        best = self.q.max(axis=1, keepdims=True)
-        ties = self.q >= best - TIE_TOL * np.maximum(1.0, np.abs(best))  # as mqteach.dp
+        first, ties = greedy(self.q)  # the near-tie mask of mqteach.dp
         if rng is None:
-            return ties.argmax(axis=1)
+            return first
         # A random key per action, kept only on the tied ones: argmax picks one uniformly.
         return np.where(ties, rng.random(ties.shape), -1.0).argmax(axis=1)
 

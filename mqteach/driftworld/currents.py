@@ -60,13 +60,17 @@ DIRECTIONS = {"north": (0.0, -1.0), "south": (0.0, 1.0), "east": (1.0, 0.0), "we
 class Current:
     """A water velocity field with seeded gusts; subclasses give the base field.
 
+    ``seed`` (default 0, like :func:`~mqteach.driftworld.simulate.simulate`) fixes
+    the gusts and any random phase: the same seed, the same water. None draws fresh
+    entropy from the operating system (a different current on every call).
+
     ``velocity(x, y, t)`` is the fast scalar path the simulator calls each step;
     ``field(X, Y, t)`` evaluates the same formulas on arrays (for drawing).
     """
 
     name = "current"
 
-    def __init__(self, world, strength, seed=None, gust: float = GUST):
+    def __init__(self, world, strength, seed=0, gust: float = GUST):
         self.world = world
         self.strength = check_nonnegative("strength", strength)
         self.gust = check_nonnegative("gust", gust)
@@ -126,7 +130,7 @@ class Uniform(Current):
 
     name = "uniform"
 
-    def __init__(self, world, strength, seed=None, gust=GUST, direction="north"):
+    def __init__(self, world, strength, seed=0, gust=GUST, direction="north"):
         super().__init__(world, strength, seed, gust)
         if isinstance(direction, str):
             if direction not in DIRECTIONS:
@@ -158,9 +162,7 @@ class Vortex(Current):
 
     name = "vortex"
 
-    def __init__(
-        self, world, strength, seed=None, gust=GUST, centre=None, core=None, clockwise=True
-    ):
+    def __init__(self, world, strength, seed=0, gust=GUST, centre=None, core=None, clockwise=True):
         super().__init__(world, strength, seed, gust)
         self.centre = (
             (world.width / 2, world.height / 2) if centre is None else tuple(map(float, centre))
@@ -197,7 +199,7 @@ class DoubleGyre(Current):
 
     name = "double-gyre"
 
-    def __init__(self, world, strength, seed=None, gust=GUST, period=GYRE_PERIOD_S, eps=GYRE_EPS):
+    def __init__(self, world, strength, seed=0, gust=GUST, period=GYRE_PERIOD_S, eps=GYRE_EPS):
         super().__init__(world, strength, seed, gust)
         self.period = check_nonnegative("period", period)
         if self.period == 0:
@@ -235,7 +237,7 @@ class GridDrift(Current):
 
     name = "grid-drift"
 
-    def __init__(self, world, strength, seed=None, gust=GUST):
+    def __init__(self, world, strength, seed=0, gust=GUST):
         super().__init__(world, strength, seed, gust)
         drift = np.asarray(world.grid.drift, dtype=float)
         self._u_cell = self.strength * drift[..., 1]
@@ -258,10 +260,11 @@ class GridDrift(Current):
 _CLASSES = {cls.name: cls for cls in (Uniform, Vortex, DoubleGyre, GridDrift)}
 
 
-def make_current(name: str, world, strength, seed=None, **options) -> Current:
+def make_current(name: str, world, strength, seed=0, **options) -> Current:
     """The current ``name`` (one of :data:`CURRENTS`) over ``world`` at ``strength`` m/s.
 
-    ``seed`` fixes the gusts (and the double gyre's phase); ``options`` go to the
+    ``seed`` (default 0; None for fresh OS entropy) fixes the gusts (and the double
+    gyre's phase); ``options`` go to the
     field's class (``gust``, ``direction``, ``centre``, ``core``, ``period``, ...).
     """
     from ..continuous import ContinuousWorld

@@ -1,30 +1,51 @@
 """A continuous current as the grid's drift: the MDP a learned policy is trained on.
 
-In one move the robot crosses a cell in tau = h / v_top (h the cell size, v_top the
-robot's still-water top speed). A current of mean velocity u_bar over a cell
-carries it |u_bar| tau = (|u_bar| / v_top) h in that time. The grid's drift rule
-adds one whole cell along the drift with probability p, an expected displacement
-of p cells; matching the two,
+Derivation. At full thrust in still water the robot makes its top speed
+v_top = F_max / c (:class:`~mqteach.driftworld.robot.Robot`), so one move of one
+cell (length h) takes tau = h / v_top seconds. In a current u the drag law
+m dv/dt = F + c (u - v) makes the ground velocity the water-relative velocity plus
+u, so during that move the water carries the robot
 
-    drift(cell) = the move (of the grid's 4 or 8) nearest in direction to u_bar,
-    p(cell)     = min(|u_bar| / v_top, cap),
+    |u_bar| tau = (|u_bar| / v_top) h = m h,      m = |u_bar| / v_top  (cells per move),
 
-with u_bar averaged over sample points in the cell and over one period of a
-time-varying field, gusts excluded (the learner meets them as noise). ``cap`` < 1
-keeps every move possible, so the goal stays reachable. For the ``"grid-drift"``
-current this returns the grid's own drift with p = strength / v_top (at strength
-0.3 and the default robot, :func:`mqteach.maps.wei_ni_2019` exactly).
+with u_bar the current's mean over the cell (averaged over sample points in it and
+over one period of a time-varying field; gusts excluded: the learner meets them as
+noise). The grid's drift rule (:mod:`mqteach.drift`) can add one whole-cell
+displacement ``drift`` to a move with probability ``drift_prob``, otherwise none. So
+with the nearest of the 8 directions d (a step of length |d| = 1 or sqrt 2 cells)
+to u_bar,
+
+    k = ceil(m / |d|)   whole steps along d,   drift = k d,   p = m / (k |d|),
+
+whose expected displacement p k |d| = m cells is exactly the physics' (its
+direction is that of u_bar to within 22.5 degrees). Nothing is clipped: a current
+at or above the top speed (m >= 1) becomes a drift of k >= 1 cells, so heading
+straight upstream makes no progress on average (p k - 1 = m - 1 >= 0 cells back),
+as in the physics; a current below it (m < 1) is the usual one-cell drift with
+p = m. Two limits of the grid's rule remain: it holds one displacement per cell
+(the move's length does not scale it, although a diagonal move takes sqrt 2 tau),
+and a displacement of 0 or k cells is more spread out than the physics' steady m;
+so for 1 < m < 2 a move upstream still succeeds with probability 1 - p > 0. With
+p = 1 (m an exact multiple of |d|) some moves are impossible, and if that makes
+the goal unreachable, :func:`discretise` says so.
+
+For the ``"grid-drift"`` current at 0.3 m/s and the default robot (v_top = 1 m/s)
+this gives m = 0.3 in the grid's northward band: k = 1, p = 0.3, the grid of
+:func:`mqteach.maps.wei_ni_2019` exactly.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from .._checks import check_probability
+from ..actions import MOVES_8
 from .robot import Robot
 
 SUBSAMPLES = 3  # per axis, points averaged in each cell
 TIME_SAMPLES = 24  # over one period of a time-varying field
+INTEGER_TOL = 1e-9  # m / |d| within this of an integer k counts as k (float rounding)
 
 
 def mean_cell_velocity(current, times=None) -> np.ndarray:
@@ -53,21 +74,44 @@ def mean_cell_velocity(current, times=None) -> np.ndarray:
     return np.stack([U, V], axis=-1)
 
 
-def discretise(current, robot: Robot | None = None, cap: float = 0.95, times=None):
-    """The world's GridWorld with drift and drift_prob matching ``current`` (module
-    docstring): the grid MDP on which a policy for that current is learned."""
-    robot = Robot() if robot is None else robot
-    cap = check_probability("cap", cap)
-    if cap >= 1.0:
-        raise ValueError(f"cap must be < 1 (so every move stays possible), got {cap!r}")
-    grid = current.world.grid
-    mean = mean_cell_velocity(current, times)
+def drift_of(mean: np.ndarray, top_speed: float) -> tuple[np.ndarray, np.ndarray]:
+    """((H, W, 2) integer drift (drow, dcol), (H, W) drift probability) of mean
+    velocities (H, W, 2) (u east, v south, m/s): the rule of the module docstring."""
     speed = np.hypot(mean[..., 0], mean[..., 1])
-    moves = grid.moves.astype(float)  # (A, 2) (drow, dcol); in (x, y) that is (dcol, drow)
-    unit = moves[:, ::-1] / np.hypot(moves[:, 0], moves[:, 1])[:, None]
-    best = np.argmax(mean @ unit.T, axis=-1)  # the move nearest in direction
-    drift = grid.moves[best].copy()
-    prob = np.minimum(speed / robot.top_speed, cap)
-    drift[speed == 0] = 0
-    prob[speed == 0] = 0.0
-    return grid.replace(drift=drift, drift_prob=prob)
+    m = speed / top_speed  # cells the water carries the robot per move
+    dirs = np.array(MOVES_8, dtype=float)  # (8, 2) (drow, dcol); in (x, y) that is (dcol, drow)
+    step = np.hypot(dirs[:, 0], dirs[:, 1])
+    unit = dirs[:, ::-1] / step[:, None]
+    best = np.argmax(mean @ unit.T, axis=-1)  # the direction nearest to u_bar
+    steps = m / step[best]
+    k = np.maximum(np.ceil(steps - INTEGER_TOL), 1.0)
+    drift = (k[..., None] * dirs[best]).astype(np.int64)
+    prob = np.minimum(steps / k, 1.0)  # p k |d| = m
+    still = speed == 0
+    drift[still] = 0
+    prob[still] = 0.0
+    return drift, prob
+
+
+def discretise(current, robot: Robot | None = None, times=None):
+    """The world's GridWorld with drift and drift_prob matching ``current`` (the rule
+    and its derivation are in the module docstring): the grid MDP on which a policy
+    for that current is learned. ``times`` (s) replaces the default time samples.
+
+    A ValueError if the current, so discretised, leaves no way to the goal."""
+    robot = Robot() if robot is None else robot
+    if not isinstance(robot, Robot):
+        raise TypeError(f"robot must be a Robot, got {type(robot).__name__}")
+    grid = current.world.grid
+    drift, prob = drift_of(mean_cell_velocity(current, times), robot.top_speed)
+    try:
+        return grid.replace(drift=drift, drift_prob=prob)
+    except ValueError as exc:
+        if "cannot be reached" not in str(exc):
+            raise
+        raise ValueError(
+            f"{current!r} at {current.strength:g} m/s against a top speed of "
+            f"{robot.top_speed:g} m/s leaves the goal unreachable in the grid model "
+            f"(largest drift {math.ceil(float(np.abs(drift).max()))} cells per move, "
+            f"probability 1 in some cells): {exc}"
+        ) from None

@@ -21,18 +21,9 @@ from .currents import make_current
 from .simulate import DT, METRICS, TIME_LIMIT, simulate
 
 KEYS = ("current", "strength", "controller", "seed")
-SUMMARY = (
-    "n",
-    "success_rate",
-    "collisions",
-    "contact_time",
-    "unsafe_time",
-    "unsafe_exposure",
-    "danger_exposure",
-    "path_length",
-    "time_to_goal",
-    "energy",
-)
+# The columns of summarise(): the episode count, the success rate, then the mean of
+# every other metric of simulate.METRICS (time_to_goal over successful episodes only).
+SUMMARY = ("n", "success_rate", *(m for m in METRICS if m != "success"))
 
 
 def _seeds(seeds) -> list[int]:
@@ -143,32 +134,21 @@ def sweep(
 def summarise(rows: list[dict], by=("current", "strength", "controller")) -> list[dict]:
     """Means over the episodes of each group, in first-seen order.
 
-    ``success_rate`` is the fraction of successes; ``time_to_goal`` the mean over
-    successful episodes (nan if none); the others are means over all episodes.
+    The columns are :data:`SUMMARY` after the ``by`` keys: ``n`` the episodes,
+    ``success_rate`` the fraction of successes, ``time_to_goal`` the mean over
+    successful episodes (nan if none), every other metric the mean over all episodes.
     """
     groups: dict[tuple, list[dict]] = {}
     for row in rows:
         groups.setdefault(tuple(row[k] for k in by), []).append(row)
     out = []
     for key, members in groups.items():
-
-        def mean(name, members=members):
-            return float(np.mean([m[name] for m in members]))
-
-        arrived = [m["time_to_goal"] for m in members if m["success"]]
         summary = dict(zip(by, key, strict=True))
-        summary.update(
-            n=len(members),
-            success_rate=mean("success"),
-            collisions=mean("collisions"),
-            contact_time=mean("contact_time"),
-            unsafe_time=mean("unsafe_time"),
-            unsafe_exposure=mean("unsafe_exposure"),
-            danger_exposure=mean("danger_exposure"),
-            path_length=mean("path_length"),
-            time_to_goal=float(np.mean(arrived)) if arrived else math.nan,
-            energy=mean("energy"),
-        )
+        summary["n"] = len(members)
+        summary["success_rate"] = float(np.mean([m["success"] for m in members]))
+        for name in SUMMARY[2:]:
+            kept = [m for m in members if m["success"]] if name == "time_to_goal" else members
+            summary[name] = float(np.mean([m[name] for m in kept])) if kept else math.nan
         out.append(summary)
     return out
 

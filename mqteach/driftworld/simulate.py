@@ -12,10 +12,11 @@ Metrics (one episode):
     contact_time: s, time spent touching an obstacle or the border.
     unsafe_time: s, time with the robot's centre inside an unsafe cell.
     unsafe_exposure: level s, the same integral weighted by the cell's danger level.
-    danger_exposure: s, the integral of the continuous safety penalty
-        :meth:`~mqteach.continuous.ContinuousWorld.danger` (the grid's penalty, which
-        reaches ``danger_radius`` beyond the unsafe cells), sampled on a raster of
-        ``DANGER_RASTER`` points per cell.
+    danger_exposure: penalty s, the integral over time of the continuous safety
+        penalty :meth:`~mqteach.continuous.ContinuousWorld.danger` at the robot's
+        centre: the grid's penalty field (which reaches ``danger_radius`` cells
+        beyond the unsafe cells) interpolated bilinearly between cell centres,
+        evaluated exactly at every step's position (one vectorised call per episode).
     path_length: m, distance travelled.
     energy: N s, the integral of |F| dt.
     final_distance: m, from the robot to the goal at the end.
@@ -25,7 +26,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 
@@ -35,7 +35,6 @@ from .robot import Robot
 DT = 0.05  # s, the control and physics step (20 Hz)
 TIME_LIMIT = 90.0  # s
 START_JITTER = 0.1  # cells: the start is drawn uniformly in a disc of this radius
-DANGER_RASTER = 10  # raster points per cell (per axis) of the danger lookup
 
 METRICS = (
     "success",
@@ -70,19 +69,6 @@ class Episode:
     thrusts: np.ndarray
     collision_counts: np.ndarray
     metrics: dict
-
-
-@lru_cache(maxsize=8)
-def danger_raster(world) -> list:
-    """The world's danger at the centres of a raster of ``DANGER_RASTER`` points per
-    cell, as nested lists (row-major in y), for a fast lookup in the step loop."""
-    n = DANGER_RASTER
-    h = world.cell_size / n
-    H, W = world.grid.shape
-    ys = (np.arange(H * n) + 0.5) * h
-    xs = (np.arange(W * n) + 0.5) * h
-    X, Y = np.meshgrid(xs, ys)
-    return world.danger(X, Y).tolist()
 
 
 def episode_rngs(seed):
@@ -153,17 +139,13 @@ def simulate(
     body, space = phys.body, phys.space
     H, W = world.grid.shape
     level = world.grid.danger.tolist()
-    danger = danger_raster(world)
-    n_r = DANGER_RASTER
-    ry, rx = H * n_r - 1, W * n_r - 1
     cs = world.cell_size
     gx, gy = world.goal
     goal_r = world.goal_radius
     c_drag = robot.drag
     n_steps = int(round(time_limit / dt))
     xs, ys, fxs, fys, hits = [start[0]], [start[1]], [], [], [0]
-    energy = length = unsafe = exposure = contact = near = 0.0
-    rs = n_r / cs
+    energy = length = unsafe = exposure = contact = 0.0
     success = False
     x, y = start
     steps = 0
@@ -189,12 +171,14 @@ def simulate(
         if lv:
             unsafe += dt
             exposure += lv * dt
-        near += danger[min(max(int(y * rs), 0), ry)][min(max(int(x * rs), 0), rx)] * dt
         if phys.touching:
             contact += dt
         if math.hypot(x - gx, y - gy) <= goal_r:
             success = True
             break
+    positions = np.column_stack([xs, ys])
+    # int danger dt over the states after each step (exact field, not a raster)
+    near = float(world.danger(positions[1:, 0], positions[1:, 1]).sum()) * dt
     metrics = {
         "success": success,
         "time_to_goal": steps * dt if success else float("nan"),
@@ -210,7 +194,7 @@ def simulate(
     return Episode(
         label=getattr(controller, "label", type(controller).__name__),
         times=np.arange(steps + 1) * dt,
-        positions=np.column_stack([xs, ys]),
+        positions=positions,
         thrusts=np.column_stack([fxs, fys]) if fxs else np.zeros((0, 2)),
         collision_counts=np.array(hits, dtype=np.int64),
         metrics=metrics,

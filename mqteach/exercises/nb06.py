@@ -39,22 +39,15 @@ def top_speed(answer):
 def upstream_speed(answer):
     """Steady ground speed (m/s) of the default robot at full thrust straight
     against a 0.4 m/s current (measured in the simulator)."""
-    from ..driftworld import make_current, simulate
+    from ..driftworld import ConstantThrust, Robot, make_current, simulate
+    from ..driftworld.simulate import DT
 
-    world = _world()
+    world, robot = _world(), Robot()
     water = make_current("uniform", world, UPSTREAM_CURRENT, seed=0, gust=0.0)
-
-    class South:
-        label = "south"
-
-        def reset(self, world, robot, rng):
-            pass
-
-        def thrust(self, x, y, vx, vy, t):
-            return (0.0, 2.0)
-
-    ep = simulate(world, water, South(), start=(0.5, 0.5), start_jitter=0.0, time_limit=8.0)
-    right = float(np.diff(ep.positions[-21:, 1]).mean() / 0.05)  # the last second
+    south = ConstantThrust((0.0, robot.max_thrust), label="south")  # y grows south
+    ep = simulate(world, water, south, robot, start=(0.5, 0.5), start_jitter=0.0, time_limit=8.0)
+    last = round(1.0 / DT)  # steps in the last second
+    right = float(np.diff(ep.positions[-last - 1 :, 1]).mean() / DT)
     if close(answer, right, rtol=0.02, atol=0.01):
         return True, f"right: about {right:.3f} m/s, the top speed minus the current"
     return False, "in steady state F + c (u - v) = 0: solve for the ground speed v"
