@@ -11,12 +11,20 @@ from . import close, exercise
 
 NB = "02_vector_td"
 
-# The transition of exercises 2 and 3 (also printed in the notebook).
-Q_SA = np.array([-2.0, -1.0])
-REWARD = np.array([-np.sqrt(2), -0.3])
-Q_NEXT = np.array([[-3.0, 0.0], [-1.0, -1.5], [-2.0, -2.0], [0.0, -2.6]])
+# The transition of section 3 and of exercises 2 to 4: the notebook imports these,
+# so what it shows and what is graded are one data. A diagonal move (path cost -sqrt 2)
+# into a cell of safety penalty 0.3; Q(s', .) has no ties, so a* is unique.
+Q_SA = np.array([-2.0, -1.0])  # Q(s, a): (path, safety)
+REWARD = np.array([-np.sqrt(2), -0.3])  # the vector reward r
+Q_NEXT = np.array([[-3.0, 0.0], [-1.0, -1.5], [-2.0, -2.0], [0.0, -2.6]])  # Q(s', .)
 WEIGHTS = (0.5, 0.5)
 ALPHA, GAMMA = 0.5, 0.95
+
+
+def _update(terminal=False):
+    # No ties in Q_NEXT: a* does not depend on the generator's draws.
+    rng = np.random.default_rng(0)
+    return td_update(Q_SA, REWARD, Q_NEXT, WEIGHTS, ALPHA, GAMMA, terminal=terminal, rng=rng)
 
 
 @exercise(NB, "sof_value")
@@ -31,7 +39,7 @@ def sof_value(answer):
 @exercise(NB, "a_star")
 def a_star(answer):
     """a* in s' for the exercise transition."""
-    _, _, right = td_update(Q_SA, REWARD, Q_NEXT, WEIGHTS, ALPHA, GAMMA)
+    _, _, right = _update()
     if int(answer) == right:
         return True, f"right: action {right} has the largest SOF in s'"
     return False, "compute SOF(Q(s', a')) for every a' and take the largest"
@@ -40,7 +48,7 @@ def a_star(answer):
 @exercise(NB, "td_delta")
 def td_delta(answer):
     """The vector TD error delta of the exercise transition."""
-    _, right, _ = td_update(Q_SA, REWARD, Q_NEXT, WEIGHTS, ALPHA, GAMMA)
+    _, right, _ = _update()
     if close(answer, right):
         return True, f"right: delta = {np.round(right, 4)}"
     return False, "delta = r + gamma Q(s', a*) - Q(s, a), one component per objective"
@@ -49,7 +57,7 @@ def td_delta(answer):
 @exercise(NB, "terminal_update")
 def terminal_update(answer):
     """New Q(s, a) if s' were terminal."""
-    right, _, _ = td_update(Q_SA, REWARD, Q_NEXT, WEIGHTS, ALPHA, GAMMA, terminal=True)
+    right, _, _ = _update(terminal=True)
     if close(answer, right):
         return True, f"right: nothing is bootstrapped, Q moves halfway to r: {np.round(right, 4)}"
     return False, "at a terminal s' the target is r alone"

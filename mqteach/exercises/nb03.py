@@ -10,7 +10,8 @@ from . import close, exercise
 
 NB = "03_exploration"
 
-# One state's vector Q-values (A = 4 actions, objectives path and safety).
+# One state's vector Q-values (A = 4 actions, objectives path and safety): the
+# notebook imports Q_EX and W_EX, so what it shows and what is graded are one data.
 Q_EX = np.array([[-2.0, -1.0], [-1.5, -1.0], [-3.0, 0.0], [-1.0, -2.5]])
 W_EX = (0.5, 0.5)
 RULES = ("greedy", "epsilon-greedy", "roulette", "softmax")
