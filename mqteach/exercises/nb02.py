@@ -11,12 +11,13 @@ from . import close, exercise
 
 NB = "02_vector_td"
 
-# The transition of section 3 and of exercises 2 to 4: the notebook imports these,
-# so what it shows and what is graded are one data. A diagonal move (path cost -sqrt 2)
-# into a cell of safety penalty 0.3; Q(s', .) has no ties, so a* is unique.
-Q_SA = np.array([-2.0, -1.0])  # Q(s, a): (path, safety)
-REWARD = np.array([-np.sqrt(2), -0.3])  # the vector reward r
-Q_NEXT = np.array([[-3.0, 0.0], [-1.0, -1.5], [-2.0, -2.0], [0.0, -2.6]])  # Q(s', .)
+# The transition of exercises 2 to 4. The notebook imports these names, so what it
+# shows and what is graded are one data; it is not the worked example of section 3, so
+# its answers are the student's to compute. A straight move (path cost -1) into a cell
+# of safety penalty 0.6; Q(s', .) has no ties, so a* is unique.
+Q_SA = np.array([-1.0, -3.0])  # Q(s, a): (path, safety)
+REWARD = np.array([-1.0, -0.6])  # the vector reward r
+Q_NEXT = np.array([[-2.0, -1.0], [-0.5, -3.0], [-1.5, -1.2], [-2.5, 0.0]])  # Q(s', .)
 WEIGHTS = (0.5, 0.5)
 ALPHA, GAMMA = 0.5, 0.95
 

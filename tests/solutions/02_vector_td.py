@@ -1,8 +1,8 @@
 SOLUTIONS = {
     "sof_value": "answer = sof([-3.0, -1.0], (0.25, 0.75))",
-    "a_star": "answer = int(np.argmax(sof(q_next, w)))",
-    "td_delta": "answer = r + gamma * q_next[int(np.argmax(sof(q_next, w)))] - q_sa",
-    "terminal_update": "answer = q_sa + alpha * (r - q_sa)",
+    "a_star": "answer = int(np.argmax(sof(Q_NEXT, WEIGHTS)))",
+    "td_delta": "answer = REWARD + GAMMA * Q_NEXT[int(np.argmax(sof(Q_NEXT, WEIGHTS)))] - Q_SA",
+    "terminal_update": "answer = Q_SA + ALPHA * (REWARD - Q_SA)",
     "windy_steps": (
         "windy = maps.windy_gridworld(actions=4).to_mdp()\n"
         "res = train(windy, weights=(1, 0), strategy=EpsilonGreedy(0.1), episodes=300, gamma=1.0, seed=0)\n"
