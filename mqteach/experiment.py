@@ -198,7 +198,8 @@ def agreement_by_distance(
         )
     ok = _agrees(_action_mask(greedy_actions, optimal_actions.shape), optimal_actions)
     if cells is None:
-        cells = grid.reachable & ~grid.to_mdp().terminal
+        cells = grid.reachable.copy()
+        cells[grid.state_of[grid.goal]] = False  # the terminal state
     cells = np.asarray(cells, dtype=bool)
     if cells.shape != (grid.n_states,):
         raise ValueError(f"cells must be an (S,) = ({grid.n_states},) bool mask, got {cells.shape}")
