@@ -19,6 +19,42 @@ import time
 import numpy as np
 
 
+class LiveWidget:
+    """What every mqteach widget shares: it displays as its ``widget`` box, redraws
+    through its ``_debouncer``, and shows numbers that are read after any pending
+    redraw (so a notebook cell never reads a stale value)."""
+
+    def _repr_mimebundle_(self, **kwargs):
+        return self.widget._repr_mimebundle_(**kwargs)
+
+    @property
+    def update_seconds(self) -> float:
+        """Seconds the last update took in the kernel (library time plus drawing)."""
+        return self._debouncer.last_seconds
+
+    def flush(self) -> None:
+        """Run a pending update now."""
+        self._debouncer.flush()
+
+    def _read(self, name: str):
+        self.flush()
+        return getattr(self, name)
+
+
+def shown(name: str, doc: str | None = None) -> property:
+    """A read-only attribute that returns ``self.<name>`` after any pending update."""
+    return property(lambda self: self._read(name), doc=doc)
+
+
+class SafetyWeight:
+    """A widget whose ``weight`` slider is the safety weight: weights = (1 - w, w)."""
+
+    @property
+    def weights(self) -> np.ndarray:
+        w = float(self.weight.value)
+        return np.array([1.0 - w, w])
+
+
 class Debouncer:
     """Run ``fn`` once after a burst of requests.
 

@@ -16,7 +16,7 @@ from .. import plotting
 from ..dp import DEFAULT_GAMMA, policy_evaluation, value_iteration
 from ..gridworld import GridWorld
 from ..paths import most_likely_path
-from ._common import Debouncer, FigureImage, find, message_html, number_html
+from ._common import Debouncer, FigureImage, LiveWidget, find, message_html, number_html, shown
 
 LAB_STRATEGIES = ("epsilon-greedy", "adaptive-epsilon", "softmax", "roulette", "greedy")
 # (epsilon, epsilon decay, tau, tau decay) set when a strategy is chosen: the
@@ -55,7 +55,7 @@ def make_lab_strategy(
     return make_strategy(name)
 
 
-class ExplorationLab:
+class ExplorationLab(LiveWidget):
     """Sliders for MQ-Learning's exploration, retraining live.
 
     Args:
@@ -195,30 +195,15 @@ class ExplorationLab:
         self._map_artists = None
         self._debouncer.run_now()
 
-    def _repr_mimebundle_(self, **kwargs):
-        return self.widget._repr_mimebundle_(**kwargs)
-
     # --------------------------------------------------------------- readouts
-    @property
-    def update_seconds(self) -> float:
-        """Seconds the last retrain and redraw took in the kernel (library time plus drawing)."""
-        return self._debouncer.last_seconds
-
-    def flush(self) -> None:
-        self._debouncer.flush()
-
-    def _read(self, name):
-        self.flush()
-        return getattr(self, name)
-
-    results = property(lambda self: self._read("_results"))
-    mean_steps_last = property(lambda self: self._read("_mean_steps_last"))
-    agreement = property(lambda self: self._read("_agreement"))
-    learned_sof = property(lambda self: self._read("_learned_sof"))
-    optimal_sof = property(lambda self: self._read("_optimal_sof"))
-    optimal_steps = property(lambda self: self._read("_optimal_steps"))
-    path = property(lambda self: self._read("_path"))
-    error = property(lambda self: self._read("_error"))
+    results = shown("_results")
+    mean_steps_last = shown("_mean_steps_last")
+    agreement = shown("_agreement")
+    learned_sof = shown("_learned_sof")
+    optimal_sof = shown("_optimal_sof")
+    optimal_steps = shown("_optimal_steps")
+    path = shown("_path")
+    error = shown("_error")
 
     def settings(self) -> dict:
         """The training arguments the controls describe now (what :meth:`_retrain` runs)."""

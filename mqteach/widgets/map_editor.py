@@ -12,15 +12,13 @@ JupyterLab and Voila, can be used from the keyboard, and a test can click them
 
 from __future__ import annotations
 
-import numpy as np
-
 from .. import plotting
 from .._checks import check_gamma, check_probability
 from ..actions import ARROWS_8
 from ..dp import DEFAULT_GAMMA, value_iteration
 from ..gridworld import GridWorld
 from ..paths import most_likely_path
-from ._common import Debouncer, message_html, number_html
+from ._common import Debouncer, LiveWidget, SafetyWeight, message_html, number_html, shown
 
 KIND_NAMES = {".": "free water", "#": "obstacle"}
 # A button with no text: a non-breaking space, because ipywidgets' button view keeps
@@ -41,7 +39,7 @@ def _name(kind: str) -> str:
     return KIND_NAMES.get(kind, f"danger level {kind}")
 
 
-class MapEditor:
+class MapEditor(SafetyWeight, LiveWidget):
     """A clickable map with the optimal policy drawn on it.
 
     Args:
@@ -140,41 +138,18 @@ class MapEditor:
         self.changed = 0
         self._debouncer.run_now()
 
-    def _repr_mimebundle_(self, **kwargs):
-        return self.widget._repr_mimebundle_(**kwargs)
-
     # --------------------------------------------------------------- readouts
-    @property
-    def update_seconds(self) -> float:
-        """Seconds the last re-solve and redraw took in the kernel (library time plus drawing)."""
-        return self._debouncer.last_seconds
-
-    def flush(self) -> None:
-        self._debouncer.flush()
-
     @property
     def grid(self) -> GridWorld:
         return self._grid
 
-    @property
-    def weights(self) -> np.ndarray:
-        w = float(self.weight.value)
-        return np.array([1.0 - w, w])
-
-    @property
-    def solution(self):
-        self.flush()
-        return self._solution
-
-    @property
-    def path(self) -> np.ndarray:
-        self.flush()
-        return self._path
+    solution = shown("_solution", "the value-iteration Solution of the edited map")
+    path = shown("_path", "the most likely path of the optimal policy (states)")
 
     @property
     def start_sof(self) -> float:
-        self.flush()
-        return float(self._solution.weights @ self._solution.start_value(self._mdp))
+        sol = self._read("_solution")
+        return float(sol.weights @ sol.start_value(self._mdp))
 
     # ---------------------------------------------------------------- editing
     def next_kind(self, cell) -> str:

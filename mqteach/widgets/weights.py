@@ -9,8 +9,6 @@ recompute on every slider step.
 
 from __future__ import annotations
 
-import numpy as np
-
 from .. import plotting
 from .._checks import check_gamma, check_probability
 from ..dp import DEFAULT_GAMMA, value_iteration
@@ -18,12 +16,21 @@ from ..gridworld import GridWorld
 from ..pareto import pareto_front
 from ..paths import most_likely_path
 from ..rewards import OBJECTIVES
-from ._common import Debouncer, FigureImage, find, message_html, number_html
+from ._common import (
+    Debouncer,
+    FigureImage,
+    LiveWidget,
+    SafetyWeight,
+    find,
+    message_html,
+    number_html,
+    shown,
+)
 
 HEATMAPS = ("scalarised", *OBJECTIVES)
 
 
-class WeightsExplorer:
+class WeightsExplorer(SafetyWeight, LiveWidget):
     """A safety-weight slider driving value iteration live.
 
     Shows, for the weights (1 - w, w): the optimal policy's arrows and its most
@@ -100,49 +107,16 @@ class WeightsExplorer:
         self.widget.add_class("mqteach-weights-explorer")
         self._debouncer.run_now()
 
-    # ------------------------------------------------------------------ display
-    def _repr_mimebundle_(self, **kwargs):
-        return self.widget._repr_mimebundle_(**kwargs)
-
     # ----------------------------------------------------------------- readouts
-    @property
-    def update_seconds(self) -> float:
-        """Seconds the last redraw took in the kernel (library time plus drawing)."""
-        return self._debouncer.last_seconds
-
-    def flush(self) -> None:
-        """Run a pending redraw now (notebook cells call it through the attributes)."""
-        self._debouncer.flush()
-
-    @property
-    def weights(self) -> np.ndarray:
-        w = float(self.weight.value)
-        return np.array([1.0 - w, w])
-
-    @property
-    def solution(self):
-        self.flush()
-        return self._solution
-
-    @property
-    def start_value(self) -> np.ndarray:
-        self.flush()
-        return self._start_value
+    solution = shown("_solution", "the value-iteration Solution on show")
+    start_value = shown("_start_value", "(m,) expected vector return from the start")
+    path = shown("_path", "the most likely path of the optimal policy (states)")
+    front_index = shown("_front_index", "the Pareto point optimal for the weights")
 
     @property
     def start_sof(self) -> float:
-        self.flush()
-        return float(self._weights @ self._start_value)
-
-    @property
-    def path(self) -> np.ndarray:
-        self.flush()
-        return self._path
-
-    @property
-    def front_index(self) -> int:
-        self.flush()
-        return self._front_index
+        value = self._read("_start_value")  # flush first: the weights may be pending too
+        return float(self._weights @ value)
 
     # ------------------------------------------------------------------ drawing
     def _build_figure(self) -> None:
