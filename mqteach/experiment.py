@@ -23,7 +23,6 @@ The claims are measured against exact dynamic programming on the same model:
 from __future__ import annotations
 
 import numbers
-import warnings
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -97,27 +96,13 @@ def path_collisions(mdp: MOMDP, policy, path) -> int:
     return n
 
 
-def policy_agreement(greedy_actions, optimal_actions, cells, *_old) -> float:
+def policy_agreement(greedy_actions, optimal_actions, cells) -> float:
     """Share of ``cells`` (S,) bool where every greedy action is an optimal one.
 
     ``greedy_actions`` (S, A) bool (e.g. ``TrainResult.greedy_actions()``, ties
     included) or an (S,) integer policy; ``optimal_actions`` (S, A) bool (e.g.
-    ``Solution.optimal_actions``). The old form ``policy_agreement(mdp, greedy_actions,
-    optimal_actions, cells)`` still works, with a DeprecationWarning: ``mdp`` was unused.
+    ``Solution.optimal_actions``).
     """
-    if _old:
-        if len(_old) != 1 or not (greedy_actions is None or isinstance(greedy_actions, MOMDP)):
-            raise TypeError(
-                "policy_agreement takes (greedy_actions, optimal_actions, cells), "
-                f"got {3 + len(_old)} arguments"
-            )
-        warnings.warn(
-            "policy_agreement(mdp, greedy, optimal, cells): the mdp argument is unused and "
-            "deprecated; call policy_agreement(greedy, optimal, cells)",
-            DeprecationWarning,
-            stacklevel=2,
-        )
-        greedy_actions, optimal_actions, cells = optimal_actions, cells, _old[0]
     optimal_actions = np.asarray(optimal_actions, dtype=bool)
     ok = _agrees(_action_mask(greedy_actions, optimal_actions.shape), optimal_actions)
     cells = np.asarray(cells, dtype=bool)

@@ -291,7 +291,7 @@ def test_lab_shows_the_numbers_of_the_training_it_ran(lab):
     opt = mqteach.value_iteration(lab.mdp, (0.5, 0.5), args["gamma"])
     cells = lab.grid.reachable & ~lab.mdp.terminal
     assert lab.agreement == pytest.approx(
-        policy_agreement(lab.mdp, ref.greedy_actions(), opt.optimal_actions, cells)
+        policy_agreement(ref.greedy_actions(), opt.optimal_actions, cells)
     )
     learned = lab.mdp.start_distribution @ mqteach.policy_evaluation(lab.mdp, ref.policy)
     assert lab.learned_sof == pytest.approx(0.5 * learned.sum())

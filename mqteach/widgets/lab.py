@@ -224,8 +224,9 @@ class ExplorationLab(LiveWidget):
     def seeds(self) -> list[int]:
         """The per-run seeds, derived as :func:`mqteach.experiment.run_experiment` does
         (run i here is run i there, for the same root seed)."""
-        children = np.random.SeedSequence(int(self.seed.value)).spawn(int(self.runs.value))
-        return [int(ss.generate_state(1, np.uint64)[0]) for ss in children]
+        from ..experiment import run_seeds
+
+        return list(run_seeds(int(self.seed.value), int(self.runs.value)))
 
     # --------------------------------------------------------------- controls
     def _apply_preset(self, name: str) -> None:
@@ -279,9 +280,7 @@ class ExplorationLab(LiveWidget):
         mdp = self.mdp
         first = results[0]
         cells = self.grid.reachable & ~mdp.terminal
-        self._agreement = policy_agreement(
-            mdp, first.greedy_actions(), optimal.optimal_actions, cells
-        )
+        self._agreement = policy_agreement(first.greedy_actions(), optimal.optimal_actions, cells)
         steps = np.array([r.steps for r in results])
         self._mean_steps_last = float(steps[:, -LAST:].mean())
         self._optimal_steps = float(opt_steps)
