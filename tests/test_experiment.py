@@ -57,9 +57,6 @@ def test_path_collisions_and_agreement():
     assert policy_agreement(greedy, optimal, np.array([True, False, True])) == 1.0
     # an (S,) integer policy is its one-hot mask
     assert policy_agreement(np.array([0, 1, 1]), optimal, everywhere) == pytest.approx(2 / 3)
-    with pytest.warns(DeprecationWarning, match="mdp argument is unused"):
-        old = policy_agreement(mdp, greedy, optimal, everywhere)
-    assert old == pytest.approx(2 / 3)
     with pytest.raises(ValueError, match="cells"):
         policy_agreement(greedy, optimal, np.array([True, True]))
 
