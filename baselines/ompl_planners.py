@@ -15,8 +15,10 @@ corner. The margin is room for a controller that follows the plan imperfectly.
 Objectives (the MDP's two, measured along the path; see :mod:`baselines.plan`):
 
 - ``"length"``: path length (OMPL's C++ objective);
-- ``"danger"``: danger exposure only, ``(1/h) int danger ds`` (weights (0, 1)); any
-  path that avoids every zone's reach is optimal, however long;
+- ``"danger"``: danger exposure only, ``(1/h) int danger ds`` (weights (0, 1)), with
+  ``danger`` :meth:`mqteach.continuous.ContinuousWorld.danger` (the grid's penalty
+  field, bilinear between cell centres); any path that keeps to where that field is
+  zero is optimal, however long;
 - ``"weighted"``: ``w_path L / h + w_safety (1/h) int danger ds``, ``weights``
   normalised, default (0.5, 0.5): the grid's synthetic objective in the continuous
   world. The danger objectives are Python code called from C++: about ten times

@@ -17,7 +17,8 @@ Two measures, one per kind of path:
       cost_safety = -(1 / h) int_0^L danger(p(s)) ds,
 
   with h the cell size and ``danger`` :meth:`mqteach.continuous.ContinuousWorld.danger`
-  (the grid's penalty formula with metric distances). Both are in cells, so a
+  (the grid's penalty field interpolated bilinearly between cell centres: equal to
+  ``grid.penalty`` at every centre, continuous between). Both are in cells, so a
   straight unit move through a region of constant penalty p costs (-1, -p) in
   both measures. They are comparable, not equal: the grid charges the penalty of
   the cell entered once per move (a diagonal move, sqrt 2 long, pays one cell's
@@ -144,8 +145,9 @@ def continuous_path_cost(world, waypoints, resolution: float = 0.01) -> np.ndarr
     """(2,) ``(-L / h, -(1/h) int danger ds)`` along the polyline ``waypoints`` (n, 2).
 
     The integral is the composite Simpson rule on each segment with sub-intervals of
-    at most ``resolution`` cells (danger is piecewise smooth, with kinks where the
-    nearest zone changes; at 0.01 cells the error is far below 1e-4 per cell).
+    at most ``resolution`` cells (danger is piecewise bilinear, with kinks where a
+    segment crosses a row or column of cell centres; at 0.01 cells the error is far
+    below 1e-4 per cell).
     """
     pts = np.asarray(waypoints, dtype=float)
     if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) == 0:

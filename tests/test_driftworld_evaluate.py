@@ -15,6 +15,7 @@ from mqteach.driftworld import LearnedPolicy, PlanFollower
 from mqteach.driftworld.evaluate import (
     KEYS,
     METRICS,
+    SUMMARY,
     evaluate,
     format_table,
     summarise,
@@ -86,6 +87,10 @@ def test_summaries_are_means_of_the_rows(world, controllers):
         assert t["n"] == 4
         assert t["success_rate"] == pytest.approx(np.mean([r["success"] for r in mine]))
         assert t["energy"] == pytest.approx(np.mean([r["energy"] for r in mine]))
+        # one column per metric (SUMMARY, from simulate.METRICS), each the mean of the rows
+        assert list(t) == ["current", "strength", "controller", *SUMMARY]
+        for name in set(METRICS) - {"success", "time_to_goal"}:
+            assert t[name] == pytest.approx(np.mean([r[name] for r in mine]))
         arrived = [r["time_to_goal"] for r in mine if r["success"]]
         if arrived:
             assert t["time_to_goal"] == pytest.approx(np.mean(arrived))

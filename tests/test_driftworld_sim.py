@@ -120,7 +120,7 @@ def test_unsafe_time_integrates_the_cells_visited():
     assert ep.metrics["unsafe_exposure"] == pytest.approx(0.05 * levels.sum())
     # the continuous penalty integrated along the trace (a raster of 0.1 cell)
     exact = 0.05 * world.danger(*ep.positions[1:].T).sum()
-    assert ep.metrics["danger_exposure"] == pytest.approx(exact, rel=0.02)
+    assert ep.metrics["danger_exposure"] == pytest.approx(exact, rel=1e-12)  # the exact field
     assert ep.metrics["danger_exposure"] > ep.metrics["unsafe_exposure"]  # it reaches beyond
     # three level-3 cells crossed at about the top speed (1 m/s): about 3 s, 9 level-s
     assert ep.metrics["unsafe_time"] == pytest.approx(3.0, abs=0.1)

@@ -19,6 +19,10 @@ import sys
 from .currents import CURRENTS
 from .evaluate import SUMMARY
 from .lineup import DEFAULT_LINEUP, LEARNED, STATIC
+from .robot import Robot
+from .simulate import TIME_LIMIT
+
+TOP_SPEED = Robot().top_speed  # m/s, of the default robot every controller drives
 
 COLUMNS = ("strength", "controller", *SUMMARY)
 
@@ -55,7 +59,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         nargs="+",
         default=[0.5],
         metavar="S",
-        help="peak current speed(s) in m/s (the robot's top speed is 1 m/s); several make a sweep",
+        help=f"peak current speed(s) in m/s (the robot's top speed is {TOP_SPEED:g} m/s); "
+        "several make a sweep",
     )
     parser.add_argument(
         "--seeds", type=_positive_int, default=20, metavar="N", help="episodes per controller"
@@ -75,7 +80,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--episodes", type=_positive_int, default=1000, help="training episodes of learned policies"
     )
-    parser.add_argument("--time-limit", type=float, default=90.0, help="seconds per episode")
+    parser.add_argument("--time-limit", type=float, default=TIME_LIMIT, help="seconds per episode")
     parser.add_argument("--csv", metavar="PATH", help="also write one row per episode to PATH")
     parser.add_argument(
         "--figure", metavar="PATH", help="also save the sweep figure (metrics against strength)"
@@ -129,7 +134,7 @@ def run(args) -> int:
     )
     print(
         f"drift world: {args.current} current, map wei_ni_2019, {args.seeds} seeds, "
-        f"weights {tuple(args.weights)}, robot top speed 1 m/s, time limit {args.time_limit:g} s"
+        f"weights {tuple(args.weights)}, robot top speed {TOP_SPEED:g} m/s, time limit {args.time_limit:g} s"
     )
     print(format_table(summarise(rows), columns=COLUMNS))
     if args.figure:
@@ -138,7 +143,7 @@ def run(args) -> int:
         fig = plot_sweep(
             summarise(rows),
             metrics=("success_rate", "collisions", "danger_exposure"),
-            title=f"{args.current} current, {args.seeds} seeds per point (robot top speed 1 m/s)",
+            title=f"{args.current} current, {args.seeds} seeds per point (robot top speed {TOP_SPEED:g} m/s)",
         )
         fig.savefig(args.figure, dpi=110)
     if args.gif:
