@@ -189,6 +189,9 @@ class ReplanningAStar(PlanFollower):
         super().reset(world, robot, rng)
         self._world = world
         self._radius = robot.radius
+        from baselines.clearance import segment_rect_distance
+
+        self._segment_rect_distance = segment_rect_distance
         self._rects = [(r.x0, r.y0, r.x1, r.y1) for r in world.obstacles]
         self._next = 0.0
         self.replans = 0
@@ -206,15 +209,14 @@ class ReplanningAStar(PlanFollower):
         return super().thrust(x, y, vx, vy, t)
 
     def _clear(self, x, y, w) -> bool:
-        # The exact distance from the segment to every obstacle and to the border walls
-        # (convex: the ends inside is the segment inside) beyond the robot's radius plus
-        # a small margin.
-        from baselines.clearance import segment_rect_distance
-
+        # Clear when the whole segment keeps the robot's radius plus a small margin from
+        # everything, exactly: the border walls bound a convex box, so both ends clear of
+        # them is the segment clear of them; obstacles by the segment-rectangle distance.
         need = self._radius + 0.05 * self.cell_size
         if min(self._world.clearance(x, y), self._world.clearance(*w)) <= need:
             return False
-        return all(segment_rect_distance(x, y, w[0], w[1], r) > need for r in self._rects)
+        dist = self._segment_rect_distance
+        return all(dist(x, y, w[0], w[1], r) > need for r in self._rects)
 
 
 class LearnedPolicy:
