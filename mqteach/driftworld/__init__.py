@@ -1,7 +1,9 @@
 """The pymunk drift world: ocean currents, a robot, static plans against learned policies.
 
-``world`` (the pymunk space), ``robot``, ``currents``, ``controllers``,
-``simulate`` (one episode), ``evaluate`` (many seeds), ``animate`` and ``cli``.
+``world`` (the pymunk space), ``robot``, ``currents``, ``discretise`` (a current as
+the grid's drift), ``controllers``, ``lineup`` (the standard controllers),
+``simulate`` (one episode), ``evaluate`` (many seeds), ``figures``, ``animate`` and
+``cli``.
 pymunk is imported only when a space is built.
 """
 
