@@ -196,18 +196,8 @@ def plot_map(grid: GridWorld, ax=None, drift: bool = True, labels: bool = True):
             )
     for cell, text, color in ((grid.start, "S", START_COLOR), (grid.goal, "G", GOAL_COLOR)):
         ax.add_patch(_cell_square(cell, facecolor=color, alpha=0.85, gid=f"cell:{text}"))
-        if labels:
-            ax.text(
-                cell[1] + 0.5,
-                cell[0] + 0.5,
-                text,
-                ha="center",
-                va="center",
-                fontsize=8,
-                fontweight="bold",
-                color="white",
-                zorder=6,
-            )
+    if labels:
+        _label_start_goal(ax, grid, zorder=6)
     _frame(ax, grid)
     return fig
 
@@ -217,6 +207,15 @@ def cell_squares(grid: GridWorld, states) -> np.ndarray:
     cells = grid.cells[np.asarray(states, dtype=np.int64)]
     corners = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], dtype=float)
     return cells[:, None, ::-1] + corners[None]
+
+
+def _label_start_goal(ax, grid: GridWorld, **kwargs) -> None:
+    """White S and G at the centres of the start and goal cells."""
+    for cell, text in ((grid.start, "S"), (grid.goal, "G")):
+        ax.text(
+            cell[1] + 0.5, cell[0] + 0.5, text, ha="center", va="center", fontsize=8,
+            fontweight="bold", color="white", **kwargs,
+        )  # fmt: skip
 
 
 def _cell_square(cell, **kwargs):
@@ -443,17 +442,7 @@ def plot_values(grid: GridWorld, values, ax=None, label: str = "value", cmap: st
     H, W = grid.shape
     im = ax.imshow(img, extent=(0, W, H, 0), interpolation="nearest", cmap=cm, gid="values")
     fig.colorbar(im, ax=ax, shrink=0.8, label=label)
-    for cell, text in ((grid.start, "S"), (grid.goal, "G")):
-        ax.text(
-            cell[1] + 0.5,
-            cell[0] + 0.5,
-            text,
-            ha="center",
-            va="center",
-            fontsize=8,
-            fontweight="bold",
-            color="white",
-        )
+    _label_start_goal(ax, grid)
     _frame(ax, grid)
     return fig
 

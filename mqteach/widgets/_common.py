@@ -19,6 +19,17 @@ import time
 import numpy as np
 
 
+def grid_or_default(grid):
+    """The widget's grid: ``grid`` (a GridWorld) or, if None, the default map."""
+    from ..gridworld import GridWorld
+    from ..maps import wei_ni_2019
+
+    grid = wei_ni_2019() if grid is None else grid
+    if not isinstance(grid, GridWorld):
+        raise TypeError(f"grid must be a GridWorld, got {type(grid).__name__}")
+    return grid
+
+
 class LiveWidget:
     """What every mqteach widget shares: it displays as its ``widget`` box, redraws
     through its ``_debouncer``, and shows numbers that are read after any pending

@@ -16,7 +16,16 @@ from .. import plotting
 from ..dp import DEFAULT_GAMMA, policy_evaluation, value_iteration
 from ..gridworld import GridWorld
 from ..paths import most_likely_path
-from ._common import Debouncer, FigureImage, LiveWidget, find, message_html, number_html, shown
+from ._common import (
+    Debouncer,
+    FigureImage,
+    LiveWidget,
+    find,
+    grid_or_default,
+    message_html,
+    number_html,
+    shown,
+)
 
 LAB_STRATEGIES = ("epsilon-greedy", "adaptive-epsilon", "softmax", "roulette", "greedy")
 # (epsilon, epsilon decay, tau, tau decay) set when a strategy is chosen: the
@@ -88,12 +97,9 @@ class ExplorationLab(LiveWidget):
     ):
         import ipywidgets as widgets
 
-        from ..maps import wei_ni_2019
         from ..sof import normalise_weights
 
-        grid = wei_ni_2019() if grid is None else grid
-        if not isinstance(grid, GridWorld):
-            raise TypeError(f"grid must be a GridWorld, got {type(grid).__name__}")
+        grid = grid_or_default(grid)
         if strategy not in LAB_STRATEGIES:
             raise ValueError(f"strategy must be one of {LAB_STRATEGIES}, got {strategy!r}")
         self.grid = grid

@@ -18,7 +18,15 @@ from ..actions import ARROWS_8
 from ..dp import DEFAULT_GAMMA, value_iteration
 from ..gridworld import GridWorld
 from ..paths import most_likely_path
-from ._common import Debouncer, LiveWidget, SafetyWeight, message_html, number_html, shown
+from ._common import (
+    Debouncer,
+    LiveWidget,
+    SafetyWeight,
+    grid_or_default,
+    message_html,
+    number_html,
+    shown,
+)
 
 KIND_NAMES = {".": "free water", "#": "obstacle"}
 # A button with no text: a non-breaking space, because ipywidgets' button view keeps
@@ -66,11 +74,7 @@ class MapEditor(SafetyWeight, LiveWidget):
     ):
         import ipywidgets as widgets
 
-        from ..maps import wei_ni_2019
-
-        grid = wei_ni_2019() if grid is None else grid
-        if not isinstance(grid, GridWorld):
-            raise TypeError(f"grid must be a GridWorld, got {type(grid).__name__}")
+        grid = grid_or_default(grid)
         if isinstance(levels, bool) or not isinstance(levels, int) or not 1 <= levels <= 9:
             raise ValueError(f"levels must be an integer in 1..9, got {levels!r}")
         self.original = grid

@@ -22,6 +22,7 @@ from ._common import (
     LiveWidget,
     SafetyWeight,
     find,
+    grid_or_default,
     message_html,
     number_html,
     shown,
@@ -60,11 +61,7 @@ class WeightsExplorer(SafetyWeight, LiveWidget):
     ):
         import ipywidgets as widgets
 
-        from ..maps import wei_ni_2019
-
-        grid = wei_ni_2019() if grid is None else grid
-        if not isinstance(grid, GridWorld):
-            raise TypeError(f"grid must be a GridWorld, got {type(grid).__name__}")
+        grid = grid_or_default(grid)
         self.grid = grid
         self.mdp = grid.to_mdp()
         self.gamma = check_gamma(gamma)
