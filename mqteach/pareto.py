@@ -41,6 +41,25 @@ class ParetoFront:
     def __len__(self) -> int:
         return len(self.values)
 
+    def weight_intervals(self) -> np.ndarray:
+        """Two objectives only: (n, 2) the interval [low, high] of the weight ``w`` of
+        objective 1 (weights ``(1 - w, w)``) on which each point is optimal.
+
+        Neighbouring points a, b are worth the same where
+        ``(1 - w) a_0 + w a_1 = (1 - w) b_0 + w b_1``, i.e.
+        ``w = (a_0 - b_0) / ((a_0 - b_0) - (a_1 - b_1))``. Points are sorted by
+        objective 0, so the first owns ``w`` up to 1 and the last from 0.
+        """
+        if self.values.shape[1] != 2:
+            raise ValueError(
+                f"weight_intervals needs two objectives, this front has {self.values.shape[1]}"
+            )
+        v = self.values
+        a, b = v[1:], v[:-1]  # each point and the one before it (better in objective 1)
+        cuts = (a[:, 0] - b[:, 0]) / ((a[:, 0] - b[:, 0]) - (a[:, 1] - b[:, 1]))
+        edges = np.concatenate([[1.0], cuts, [0.0]])
+        return np.stack([edges[1:], edges[:-1]], axis=1)
+
     def best_for(self, weights) -> int:
         """Index of the point that maximises ``weights . v``."""
         return int(np.argmax(self.values @ np.asarray(weights, dtype=float)))

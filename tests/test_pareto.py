@@ -65,3 +65,18 @@ def test_corner_weights_of_two_points():
     corners = corner_weights(values, 2)
     assert any(np.allclose(c, [0.5, 0.5]) for c in corners)
     assert len(corners) == 3
+
+
+def test_weight_intervals_partition_the_weights_and_match_best_for():
+    front = pareto_front(maps.wei_ni_2019().to_mdp())
+    iv = front.weight_intervals()
+    assert iv[0, 1] == 1.0 and iv[-1, 0] == 0.0
+    np.testing.assert_allclose(iv[1:, 1], iv[:-1, 0])  # contiguous, no gaps
+    assert np.all(iv[:, 0] < iv[:, 1])
+    for i, (lo, hi) in enumerate(iv):
+        mid = 0.5 * (lo + hi)
+        assert front.best_for((1 - mid, mid)) == i
+        # at an edge both neighbours are worth the same
+        if i + 1 < len(iv):
+            w = np.array([1 - lo, lo])
+            assert w @ front.values[i] == pytest.approx(w @ front.values[i + 1])

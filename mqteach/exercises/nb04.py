@@ -24,17 +24,10 @@ def _model():
     return grid, grid.to_mdp()
 
 
-@cache
-def _front():
-    return pareto_front(_model()[1])
-
-
-def switch_weight() -> float:
-    """The safety weight w at which the shortest-path point of the front and its
-    neighbour are worth the same: (1 - w) a_0 + w a_1 = (1 - w) b_0 + w b_1."""
-    values = _front().values
-    a, b = values[-1], values[-2]  # sorted by path objective: the last is the shortest
-    return float((a[0] - b[0]) / ((a[0] - b[0]) - (a[1] - b[1])))
+def switch_weight(gamma: float = 0.99) -> float:
+    """The safety weight below which the shortest-path point of the front (for
+    ``gamma``) is optimal: the lower end of its interval."""
+    return float(pareto_front(_model()[1], gamma).weight_intervals()[-1, 1])
 
 
 @exercise(NB, "shortest_value")
@@ -53,10 +46,10 @@ def switch_weight_(answer):
     """The safety weight below which the optimal policy is the shortest-path one."""
     right = switch_weight()
     if close(answer, right, rtol=0, atol=1e-3):
-        return True, f"right: w = {right:.4f}; safety costs are small next to path costs"
+        return True, f"right: w = {right:.4f} at gamma = 0.99"
     return False, (
-        "the last two points a, b of front.values are worth the same when "
-        "(1 - w) a[0] + w a[1] = (1 - w) b[0] + w b[1]; solve for w"
+        "compute pareto_front(mdp, 0.99); its last two points a, b are worth the same "
+        "when (1 - w) a[0] + w a[1] = (1 - w) b[0] + w b[1] (or use weight_intervals())"
     )
 
 

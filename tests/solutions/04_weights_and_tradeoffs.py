@@ -2,10 +2,7 @@
 
 SOLUTIONS = {
     "shortest_value": ("answer = value_iteration(mdp, (1.0, 0.0), GAMMA).start_value(mdp)[0]"),
-    "switch_weight": (
-        "a, b = front.values[-1], front.values[-2]\n"
-        "answer = (a[0] - b[0]) / ((a[0] - b[0]) - (a[1] - b[1]))"
-    ),
+    "switch_weight": "answer = mqteach.pareto_front(mdp, 0.99).weight_intervals()[-1, 1]",
     "blocked_sof": (
         "blocked = grid.with_cell((0, 10), '#').to_mdp()\n"
         "sol = value_iteration(blocked, (0.5, 0.5), GAMMA)\n"
