@@ -35,6 +35,21 @@ class LiveWidget:
     through its ``_debouncer``, and shows numbers that are read after any pending
     redraw (so a notebook cell never reads a stale value)."""
 
+    def _make_readouts(self) -> None:
+        """The three HTML areas every widget shows: the headline number
+        (``value_label``), the other numbers (``readout``) and messages (``message``);
+        their CSS classes are what the browser tests look for."""
+        import ipywidgets as widgets
+
+        for name, css in (
+            ("value_label", "start-value"),
+            ("readout", "readout"),
+            ("message", "message"),
+        ):
+            area = widgets.HTML()
+            area.add_class(f"mqteach-{css}")
+            setattr(self, name, area)
+
     def _repr_mimebundle_(self, **kwargs):
         return self.widget._repr_mimebundle_(**kwargs)
 

@@ -165,12 +165,7 @@ class ExplorationLab(LiveWidget):
             value=seed, min=0, max=2**31 - 1, description="seed", style=style
         )
         self.retrain_button = widgets.Button(description="retrain", icon="refresh")
-        self.value_label = widgets.HTML()
-        self.value_label.add_class("mqteach-start-value")
-        self.readout = widgets.HTML()
-        self.readout.add_class("mqteach-readout")
-        self.message = widgets.HTML()
-        self.message.add_class("mqteach-message")
+        self._make_readouts()
         self.plot = FigureImage(figsize=(13.0, 4.2), dpi=dpi)
         fig = self.plot.figure
         self._ax_curve, self._ax_policy, self._ax_path = fig.subplots(

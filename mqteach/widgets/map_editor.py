@@ -91,12 +91,7 @@ class MapEditor(SafetyWeight, LiveWidget):
             style={"description_width": "initial"},
         )
         self.reset_button = widgets.Button(description="reset map", icon="undo")
-        self.value_label = widgets.HTML()
-        self.value_label.add_class("mqteach-start-value")
-        self.readout = widgets.HTML()
-        self.readout.add_class("mqteach-readout")
-        self.message = widgets.HTML()
-        self.message.add_class("mqteach-message")
+        self._make_readouts()
         H, W = grid.shape
         size = f"{int(cell_px)}px"
         self.buttons = [

@@ -82,12 +82,7 @@ class WeightsExplorer(SafetyWeight, LiveWidget):
             options=HEATMAPS, value="scalarised", description="values", tooltips=[]
         )
         self.heatmap.style.button_width = "90px"
-        self.value_label = widgets.HTML()
-        self.value_label.add_class("mqteach-start-value")
-        self.readout = widgets.HTML()
-        self.readout.add_class("mqteach-readout")
-        self.message = widgets.HTML()
-        self.message.add_class("mqteach-message")
+        self._make_readouts()
         self.plot = FigureImage(figsize=(13.0, 4.3), dpi=dpi)
         self._build_figure()
         self._debouncer = Debouncer(self._update, delay=debounce)
