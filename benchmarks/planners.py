@@ -3,7 +3,7 @@
     .venv/bin/python -m benchmarks.planners [--seeds 3] [--weights 0.5 0.5]
 
 For A* and each OMPL planner (objectives "length" and "weighted"): planning time,
-iterations, path length, danger exposure, and their ratios to the reference
+iterations, path length, danger exposure, the length ratio and danger difference to the reference
 measured in the same run: the most likely path of the DP-optimal policy
 (``mqteach.value_iteration`` with the default gamma, then
 ``mqteach.most_likely_path``) for the same weights; a second DP row with gamma 0.99
@@ -130,7 +130,7 @@ def format_table(rows: list[dict]) -> str:
     ref, fast = rows[0], rows[2]  # the DP path (default gamma); A* (weighted) for time
     head = (
         f"{'method':<34} {'objective':<9} {'time s':>8} {'t/A*':>7} {'iters':>7} {'length':>7} "
-        f"{'danger sum':>10} {'danger int':>10} {'w.cost':>7} {'len/DP':>6} {'dng/DP':>6}"
+        f"{'danger sum':>10} {'danger int':>10} {'w.cost':>7} {'len/DP':>6} {'dng-DP':>6}"
     )
     lines = [head, "-" * len(head)]
     for r in rows:
@@ -139,7 +139,7 @@ def format_table(rows: list[dict]) -> str:
             f"{r['method']:<34} {r['objective']:<9} {r['time']:>8.4f} "
             f"{r['time'] / fast['time']:>7.1f} {r['iterations']:>7.0f} "
             f"{r['length']:>7.3f} {grid_danger:>10} {r['danger']:>10.3f} {r['value']:>7.3f} "
-            f"{r['length'] / ref['length']:>6.3f} {r['danger'] / ref['danger']:>6.3f}"
+            f"{r['length'] / ref['length']:>6.3f} {r['danger'] - ref['danger']:>6.3f}"
         )
     return "\n".join(lines)
 
@@ -150,7 +150,9 @@ def main(argv=None) -> int:
     parser.add_argument("--weights", type=float, nargs=2, default=(0.5, 0.5))
     args = parser.parse_args(argv)
     rows = run(args.seeds, tuple(args.weights))
-    print(f"Default map (wei_ni_2019), weights {tuple(args.weights)}; len/DP, dng/DP: ratios")
+    print(
+        f"Default map (wei_ni_2019), weights {tuple(args.weights)}; len/DP: length ratio, dng-DP: continuous danger minus the DP path's (which can be 0)"
+    )
     print("to row 1 (the DP path); t/A*: time over A*'s (row 3), all measured in this run.")
     print("length in cells; danger sum: the MDP's entered-cell penalties (grid paths);")
     print("danger int: (1/h) int danger ds along the path; w.cost: weights . (length, danger int)")
