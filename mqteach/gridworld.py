@@ -251,7 +251,7 @@ class GridWorld:
         out = []
         for (nxt, collided), prob in merged.items():
             reward = np.array(
-                [-move_length(move), -self.penalty[nxt] - self.collision_penalty * collided]
+                [-move_length(move), 0.0 - self.penalty[nxt] - self.collision_penalty * collided]
             )
             out.append((prob, nxt, reward, collided))
         return out
@@ -292,7 +292,7 @@ class GridWorld:
         reward = np.empty((S * A, K, len(OBJECTIVES)))
         reward[..., 0] = -np.hypot(move[:, 0], move[:, 1])[:, None]
         reward[..., 1] = (
-            -self.penalty[entered[..., 0], entered[..., 1]] - self.collision_penalty * col
+            0.0 - self.penalty[entered[..., 0], entered[..., 1]] - self.collision_penalty * col  # +0.0, not -0.0, where safe
         )
         goal = self.state_of[self.goal]
         shape = (S, A, K)

@@ -10,13 +10,13 @@ from . import close, exercise
 NB = "01_the_mdp"
 
 
-@exercise(NB, "n_states")
-def n_states(answer):
-    """The number of states of the default map."""
-    right = maps.wei_ni_2019().n_states
+@exercise(NB, "n_unsafe")
+def n_unsafe(answer):
+    """The number of unsafe cells (danger level >= 1) of the default map."""
+    right = int((maps.wei_ni_2019().danger > 0).sum())
     if int(answer) == right:
-        return True, "right: every non-obstacle cell is a state"
-    return False, "count the cells that are not '#' (grid.n_states, or grid.cells)"
+        return True, "right: the cells with a digit in the map"
+    return False, "count the cells whose danger level is 1 or more (grid.danger)"
 
 
 @exercise(NB, "drift_outcome")
@@ -57,9 +57,9 @@ def king_steps(answer):
 
 @exercise(NB, "careful_value")
 def careful_value(answer):
-    """Expected (path, safety) from the start for w = (0.2, 0.8), gamma = 0.95."""
+    """Expected discounted (path, safety) from the start for w = (0.5, 0.5), gamma = 0.99."""
     mdp = maps.wei_ni_2019().to_mdp()
-    right = value_iteration(mdp, [0.2, 0.8], gamma=0.95).start_value(mdp)
+    right = value_iteration(mdp, [0.5, 0.5], gamma=0.99).start_value(mdp)
     if close(np.asarray(answer, dtype=float), right, rtol=1e-4):
         return True, f"right: {np.round(right, 4)}"
     return False, "value_iteration(...).start_value(mdp) gives the vector of both objectives"
