@@ -1,5 +1,7 @@
 """Exercises of notebook 04, weights and trade-offs. Every right answer is computed
-by the library on the default map (``maps.wei_ni_2019()``, gamma 0.95)."""
+by the library on the default map (``maps.wei_ni_2019()``); gamma 0.95 unless said
+otherwise. Exercises 1 and 2 ask at gamma 0.99 and exercise 3 blocks a cell the
+notebook does not block, so the notebook never prints an answer above its exercise."""
 
 from __future__ import annotations
 
@@ -14,7 +16,7 @@ from ..paths import most_likely_path
 from . import close, exercise
 
 NB = "04_weights_and_tradeoffs"
-BLOCKED_CELL = (0, 10)  # on the optimal (0.5, 0.5) path along the top row
+BLOCKED_CELL = (5, 19)  # on the optimal (0.5, 0.5) path down the east edge
 DANGER_CELL = (2, 18)  # on the same path, where it turns south
 
 
@@ -32,18 +34,20 @@ def switch_weight(gamma: float = 0.99) -> float:
 
 @exercise(NB, "shortest_value")
 def shortest_value(answer):
-    """V_path(start) of the optimal policy for weights (1, 0): the expected
-    discounted path objective when only the path counts."""
+    """V_path(start) of the optimal policy for weights (1, 0) at gamma 0.99: the
+    expected discounted path objective when only the path counts."""
     grid, mdp = _model()
-    right = float(value_iteration(mdp, (1.0, 0.0)).start_value(mdp)[0])
+    right = float(value_iteration(mdp, (1.0, 0.0), 0.99).start_value(mdp)[0])
     if close(answer, right, rtol=1e-6):
-        return True, f"right: {right:.4f}"
-    return False, "solve with weights (1, 0) and read start_value(mdp)[0] (a negative number)"
+        return True, f"right: {right:.4f} at gamma = 0.99"
+    return False, (
+        "solve with weights (1, 0) and gamma 0.99, read start_value(mdp)[0] (a negative number)"
+    )
 
 
 @exercise(NB, "switch_weight")
 def switch_weight_(answer):
-    """The safety weight below which the optimal policy is the shortest-path one."""
+    """At gamma 0.99, the safety weight below which the best-path-return point is optimal."""
     right = switch_weight()
     if close(answer, right, rtol=0, atol=1e-3):
         return True, f"right: w = {right:.4f} at gamma = 0.99"
@@ -62,7 +66,7 @@ def blocked_sof(answer):
     right = float(sol.weights @ sol.start_value(mdp))
     if close(answer, right, rtol=1e-6):
         return True, f"right: {right:.4f}"
-    return False, "grid.with_cell((0, 10), '#'), then value_iteration and w . start_value"
+    return False, "grid.with_cell((5, 19), '#'), then value_iteration and w . start_value"
 
 
 @exercise(NB, "danger_steps")

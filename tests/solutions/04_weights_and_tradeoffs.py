@@ -1,10 +1,10 @@
 """Solutions of notebook 04's exercises: the code that replaces each answer cell."""
 
 SOLUTIONS = {
-    "shortest_value": ("answer = value_iteration(mdp, (1.0, 0.0), GAMMA).start_value(mdp)[0]"),
+    "shortest_value": ("answer = value_iteration(mdp, (1.0, 0.0), 0.99).start_value(mdp)[0]"),
     "switch_weight": "answer = mqteach.pareto_front(mdp, 0.99).weight_intervals()[-1, 1]",
     "blocked_sof": (
-        "blocked = grid.with_cell((0, 10), '#').to_mdp()\n"
+        "blocked = grid.with_cell((5, 19), '#').to_mdp()\n"
         "sol = value_iteration(blocked, (0.5, 0.5), GAMMA)\n"
         "answer = sol.weights @ sol.start_value(blocked)"
     ),
