@@ -1,4 +1,7 @@
-"""Exercises of notebook 05, reproducing the paper. Right answers are computed by the library."""
+"""Exercises of notebook 05, reproducing the paper. Right answers are computed by the library.
+
+Each asks for a number the notebook does not print: another weighting (1), another window
+(2), the best run rather than the mean (3), another map (4)."""
 
 from __future__ import annotations
 
@@ -21,34 +24,52 @@ def _summary(name):
     return next(s for s in _experiment().summary() if s.strategy == name)
 
 
+OPTIMAL_STEPS_WEIGHTS = (0.9, 0.1)  # exercise 1: not the notebook's (0.5, 0.5)
+LAST = 100  # exercise 2: the notebook's windows are 200 episodes
+
+
 @exercise(NB, "optimal_steps")
 def optimal_steps(answer):
-    """Expected steps of the DP-optimal policy (weights (0.5, 0.5)) from the start."""
+    """Expected steps of the DP-optimal policy (weights (0.9, 0.1)) from the start."""
     from ..experiment import expected_steps
 
     mdp = maps.wei_ni_2019().to_mdp()
-    right = expected_steps(mdp, value_iteration(mdp, (0.5, 0.5)).policy)
+    right = expected_steps(mdp, value_iteration(mdp, OPTIMAL_STEPS_WEIGHTS).policy)
     if close(answer, right):
         return True, f"right: {right:.4g} steps"
-    return False, "solve with value_iteration, then expected_steps(mdp, solution.policy)"
+    return False, (
+        "solve with value_iteration(mdp, (0.9, 0.1)), then expected_steps(mdp, solution.policy)"
+    )
 
 
-@exercise(NB, "adaptive_last200")
-def adaptive_last200(answer):
-    """Mean steps over the last 200 episodes of adaptive-epsilon, over the 10 runs."""
-    right = _summary("adaptive-epsilon").mean_steps_last
+@exercise(NB, "adaptive_last100")
+def adaptive_last100(answer):
+    """Mean steps over the last 100 episodes of adaptive-epsilon, over the 10 runs."""
+    right = float(_experiment().curves["adaptive-epsilon"][:, -LAST:].mean())
     if close(answer, right, rtol=1e-6):
         return True, f"right: {right:.4f}"
-    return False, "average ex.curves['adaptive-epsilon'][:, -200:] (all runs, last 200 episodes)"
+    return False, "average ex.curves['adaptive-epsilon'][:, -100:] (all runs, last 100 episodes)"
 
 
 @exercise(NB, "softmax_share")
 def softmax_share(answer):
-    """Share of reachable cells where softmax's greedy action is optimal (mean over runs)."""
-    right = _summary("softmax").optimal_share
+    """Share of reachable cells where softmax's greedy action is optimal, in its best run."""
+    from ..experiment import policy_agreement
+
+    ex = _experiment()
+    right = max(
+        policy_agreement(r.greedy_actions(), ex.optimal.optimal_actions, ex.cells)
+        for r in ex.results["softmax"]
+    )
     if close(answer, right, rtol=1e-6):
-        return True, f"right: {right:.1%}"
-    return False, "read it from ex.summary() (optimal_share of the softmax row)"
+        return (
+            True,
+            f"right: {right:.1%} (the mean over runs is {_summary('softmax').optimal_share:.1%})",
+        )
+    return False, (
+        "for each run r in ex.results['softmax']: policy_agreement(r.greedy_actions(), "
+        "ex.optimal.optimal_actions, ex.cells); take the largest"
+    )
 
 
 @exercise(NB, "still_water_steps")
