@@ -35,10 +35,13 @@ def softmax_probs_(answer):
     return False, "exp(SOF / tau), normalised to sum to 1"
 
 
+SCALE = 3.0  # exercise 3 multiplies every value by it (the notebook shows shifts, not scalings)
+
+
 def _invariant_rules() -> set[str]:
     rng = np.random.default_rng(0)
     q = rng.random((5, 2)) + 0.5  # positive, so roulette is defined before and after
-    shifted = q + 3.0
+    scaled = q * SCALE
     out = set()
     for name, fn in (
         ("greedy", lambda x: greedy_probs(x, W_EX)),
@@ -46,21 +49,21 @@ def _invariant_rules() -> set[str]:
         ("roulette", lambda x: roulette_probs(x, W_EX)),
         ("softmax", lambda x: softmax_probs(x, W_EX, 0.7)),
     ):
-        if np.allclose(fn(q), fn(shifted)):
+        if np.allclose(fn(q), fn(scaled)):
             out.add(name)
     return out
 
 
-@exercise(NB, "shift_invariant")
-def shift_invariant(answer):
-    """The rules whose probabilities do not change when a constant is added to all values."""
+@exercise(NB, "scale_invariant")
+def scale_invariant(answer):
+    """The rules whose probabilities do not change when all values are multiplied by SCALE."""
     right = _invariant_rules()
     got = {str(a) for a in answer} if not isinstance(answer, str) else {answer}
     if not got <= set(RULES):
         return False, f"name rules from {RULES}"
     if got == right:
-        return True, "right: only the roulette wheel depends on where zero is"
-    return False, "try each *_probs function on q and on q + 3"
+        return True, ("right: softmax alone changes: multiplying v by c is dividing tau by c")
+    return False, "try each *_probs function on some positive q and on 3 * q"
 
 
 @exercise(NB, "floor_episode")
