@@ -291,9 +291,9 @@ class GridWorld:
         entered = self.cells[ns]
         reward = np.empty((S * A, K, len(OBJECTIVES)))
         reward[..., 0] = -np.hypot(move[:, 0], move[:, 1])[:, None]
-        reward[..., 1] = (
-            0.0 - self.penalty[entered[..., 0], entered[..., 1]] - self.collision_penalty * col  # +0.0, not -0.0, where safe
-        )
+        entered_penalty = self.penalty[entered[..., 0], entered[..., 1]]
+        # 0.0 - x, not -x: a safe move's safety reward is +0.0, not -0.0
+        reward[..., 1] = 0.0 - entered_penalty - self.collision_penalty * col
         goal = self.state_of[self.goal]
         shape = (S, A, K)
         ns, prob, col = ns.reshape(shape), prob.reshape(shape), col.reshape(shape)
