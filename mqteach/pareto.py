@@ -111,8 +111,9 @@ def corner_weights(values: np.ndarray, m: int) -> list[np.ndarray]:
     n = len(values)
     if n < 2:
         return corners
+    pairs = list(itertools.combinations(range(n), 2))
     rows = [np.eye(m)[k] for k in range(m)]  # w_k = 0
-    rows += [values[i] - values[j] for i, j in itertools.combinations(range(n), 2)]
+    rows += [values[i] - values[j] for i, j in pairs]
     for combo in itertools.combinations(range(len(rows)), m - 1):
         A = np.vstack([np.ones(m)] + [rows[c] for c in combo])
         if abs(np.linalg.det(A)) < 1e-12:
@@ -126,16 +127,10 @@ def corner_weights(values: np.ndarray, m: int) -> list[np.ndarray]:
         scores = values @ w
         top = scores.max()
         on_top = scores >= top - _TOL * max(1.0, abs(top))
-        ties_ok = all(
-            c < m or on_top[_pair(c - m, n)[0]] and on_top[_pair(c - m, n)[1]] for c in combo
-        )
+        ties_ok = all(c < m or on_top[pairs[c - m][0]] and on_top[pairs[c - m][1]] for c in combo)
         if ties_ok and not any(np.allclose(w, c) for c in corners):
             corners.append(w)
     return corners
-
-
-def _pair(index: int, n: int) -> tuple[int, int]:
-    return list(itertools.combinations(range(n), 2))[index]
 
 
 def _dominates(u: np.ndarray, v: np.ndarray) -> bool:

@@ -21,7 +21,6 @@ import numpy as np
 from ._checks import check_nonnegative
 
 OBJECTIVES = ("path", "safety")
-PATH, SAFETY = 0, 1
 
 
 def safety_penalty(danger: np.ndarray, radius: float) -> np.ndarray:
