@@ -10,8 +10,8 @@ measured in the same run: the most likely path of the DP-optimal policy
 separates the effect of discounting from that of the current. Grid paths (DP, A*) are
 measured both ways: the MDP's sum of entered-cell penalties and the continuous
 integral along their cell-centre polyline; OMPL paths only by the integral (see
-:mod:`baselines.plan`). OMPL rows are medians over seeds 0..N-1, column by column
-(iteration budgets: ``baselines.ompl_planners.DEFAULT_ITERATIONS``); OMPL times are
+:mod:`mqteach.baselines.plan`). OMPL rows are medians over seeds 0..N-1, column by column
+(iteration budgets: ``mqteach.baselines.ompl_planners.DEFAULT_ITERATIONS``); OMPL times are
 the planner's own, without the ~0.05 s process start of ``isolate=True``; A* times
 are the best of 5 warm runs; the DP time is one value iteration plus the path.
 """
@@ -24,8 +24,8 @@ import time
 import numpy as np
 
 import mqteach
-from baselines.astar import astar
-from baselines.plan import continuous_path_cost, grid_path_cost
+from mqteach.baselines.astar import astar
+from mqteach.baselines.plan import continuous_path_cost, grid_path_cost
 from mqteach.continuous import ContinuousWorld
 
 
@@ -45,7 +45,7 @@ def _row(name, objective, seconds, iterations, grid_cost, cont_cost, weights):
 def run(seeds: int = 3, weights=(0.5, 0.5)) -> list[dict]:
     from tqdm import tqdm
 
-    from baselines.ompl_planners import PLANNERS, plan_ompl
+    from mqteach.baselines.ompl_planners import PLANNERS, plan_ompl
 
     grid = mqteach.maps.wei_ni_2019()
     world = ContinuousWorld.from_grid(grid)

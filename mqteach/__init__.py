@@ -7,6 +7,7 @@ the Gymnasium environment and the toy-text bridge load on first use.
 
 from __future__ import annotations
 
+import sys
 from importlib import import_module
 
 from . import maps
@@ -31,7 +32,24 @@ _LAZY = {
 
 # Submodules with heavy imports (matplotlib, ipywidgets, gymnasium, numba, pymunk):
 # ``mqteach.plotting`` works without importing them at ``import mqteach``.
-_LAZY_MODULES = {"plotting", "widgets", "env", "toy_text", "learner", "experiment", "driftworld"}
+_LAZY_MODULES = {
+    "plotting",
+    "widgets",
+    "env",
+    "toy_text",
+    "learner",
+    "experiment",
+    "driftworld",
+    "baselines",
+    "validation",
+}
+
+if "gymnasium" in sys.modules:
+    # Gymnasium >= 1.0 reads no plugin entry points: register gym.make's id here when
+    # Gymnasium is already loaded (it costs nothing then; see mqteach.registration).
+    from .registration import register_envs
+
+    register_envs()
 
 
 def __getattr__(name):

@@ -6,16 +6,16 @@ float vector of shape (m,), declared by ``reward_space`` and ``reward_dim``.
 
 from __future__ import annotations
 
+import numbers
+
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from ._checks import check_positive_int
 from .gridworld import GridWorld
 from .momdp import MOMDP
-
-DEFAULT_MAX_STEPS = 1000
-ENV_ID = "mqteach/DriftGrid-v0"
+from .registration import DEFAULT_MAX_STEPS, ENV_ID, register_envs
+from .validation import check_positive_int, short_repr
 
 # Colours of the rgb_array rendering (RGB 0-255).
 _FREE, _OBSTACLE, _START, _GOAL, _ROBOT = (
@@ -52,11 +52,15 @@ class DriftGridEnv(gym.Env):
     the safety penalty (collisions included).
 
     ## Episode End
-    Terminated on entering a terminal state (the goal); truncated after
-    ``max_episode_steps`` steps.
+    Terminated on entering a terminal state (the goal). Truncated after
+    ``max_episode_steps`` steps: ``gym.make("mqteach/DriftGrid-v0")`` cuts episodes
+    with a :class:`gymnasium.wrappers.TimeLimit` (1000 steps, or ``gym.make(...,
+    max_episode_steps=n)``) and builds the env with no limit of its own; an env built
+    directly has its own limit (default 1000; None for none).
 
     ## Arguments
-    ``model``: a GridWorld or MOMDP. ``max_episode_steps``: the step limit.
+    ``model``: a GridWorld or MOMDP (default :func:`mqteach.maps.wei_ni_2019`).
+    ``max_episode_steps``: the env's own step limit (an int >= 1, or None).
     ``render_mode``: None, ``"ansi"`` (text) or ``"rgb_array"``.
 
     ``info`` of ``step`` holds ``"collision"`` (bool) and ``"prob"`` (the
@@ -65,14 +69,22 @@ class DriftGridEnv(gym.Env):
 
     metadata = {"render_modes": ["ansi", "rgb_array"], "render_fps": 4}
 
-    def __init__(self, model, max_episode_steps: int = DEFAULT_MAX_STEPS, render_mode=None):
+    def __init__(
+        self, model=None, max_episode_steps: int | None = DEFAULT_MAX_STEPS, render_mode=None
+    ):
+        if model is None:
+            from .maps import wei_ni_2019
+
+            model = wei_ni_2019()
         if isinstance(model, GridWorld):
             self.grid, self.mdp = model, model.to_mdp()
         elif isinstance(model, MOMDP):
             self.grid, self.mdp = None, model
         else:
             raise TypeError(f"model must be a GridWorld or an MOMDP, got {type(model).__name__}")
-        self.max_episode_steps = check_positive_int("max_episode_steps", max_episode_steps)
+        if max_episode_steps is not None:
+            max_episode_steps = check_positive_int("max_episode_steps", max_episode_steps)
+        self.max_episode_steps = max_episode_steps
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(
                 f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}"
@@ -99,20 +111,40 @@ class DriftGridEnv(gym.Env):
     def step(self, action):
         if self.state is None:
             raise RuntimeError("call reset() before step()")
-        if not self.action_space.contains(action):
-            raise ValueError(
-                f"action must be an integer in [0, {self.mdp.n_actions}), got {action!r}"
-            )
+        a = self._check_action(action)
         out = self.mdp.outcomes
-        s, a = self.state, int(action)
+        s = self.state
         k = out.sample(s, a, self.np_random)
         self.state = int(out.next_state[s, a, k])
         self.steps += 1
         reward = out.reward[s, a, k].astype(np.float32)
         terminated = bool(self.mdp.terminal[self.state])
-        truncated = self.steps >= self.max_episode_steps and not terminated
+        limit = self.max_episode_steps
+        truncated = limit is not None and self.steps >= limit and not terminated
         info = {"collision": bool(out.collision[s, a, k]), "prob": float(out.prob[s, a, k])}
         return self.state, reward, terminated, truncated, info
+
+    def _check_action(self, action) -> int:
+        """The action as an int; a bool (``True`` is 1 to Python) or a float is a TypeError."""
+        if isinstance(action, np.ndarray) and action.shape == ():
+            action = action[()]
+        n = self.mdp.n_actions
+        if isinstance(action, bool | np.bool_) or not isinstance(action, numbers.Integral):
+            raise TypeError(f"action must be an integer in [0, {n}), got {short_repr(action)}")
+        if not 0 <= action < n:
+            raise ValueError(f"action must be an integer in [0, {n}), got {action!r}")
+        return int(action)
+
+    def __repr__(self) -> str:
+        model = (
+            f"{self.grid.shape[0]}x{self.grid.shape[1]} grid"
+            if self.grid is not None
+            else f"MOMDP {self.mdp.n_states} states"
+        )
+        return (
+            f"DriftGridEnv({model}, {self.mdp.n_actions} actions, objectives="
+            f"{self.objectives}, max_episode_steps={self.max_episode_steps})"
+        )
 
     def render(self):
         if self.render_mode == "ansi":
@@ -148,6 +180,6 @@ class DriftGridEnv(gym.Env):
         return np.kron(img, np.ones((cell_px, cell_px, 1), dtype=np.uint8))
 
 
-if ENV_ID not in gym.registry:
-    # gym.make(ENV_ID, model=maps.wei_ni_2019()) works once mqteach.env is imported.
-    gym.register(ENV_ID, entry_point="mqteach.env:DriftGridEnv", disable_env_checker=True)
+register_envs()  # gym.make(ENV_ID) works once this module is imported (see registration)
+
+__all__ = ["DEFAULT_MAX_STEPS", "ENV_ID", "DriftGridEnv"]

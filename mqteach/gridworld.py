@@ -180,6 +180,11 @@ class GridWorld:
         danger[r, c] = int(kind) if kind.isdigit() else 0
         return self.replace(obstacles=obstacles, danger=danger)
 
+    def check_cell(self, name: str, cell, allow_obstacle: bool = False) -> tuple[int, int]:
+        """``cell`` as a (row, col) of this grid, or an error naming ``name`` (public: the
+        planners in :mod:`mqteach.baselines` check their start and goal with it)."""
+        return self._check_cell(name, cell, allow_obstacle)
+
     def _check_cell(self, name, cell, allow_obstacle=False) -> tuple[int, int]:
         try:
             r, c = (int(v) for v in cell)

@@ -9,10 +9,10 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import mqteach
-from baselines import Plan, astar
-from baselines.astar import heuristic_distance, neighbours
-from baselines.dijkstra import dijkstra
-from baselines.plan import grid_path_cost
+from mqteach.baselines import Plan, astar
+from mqteach.baselines.astar import heuristic_distance, neighbours
+from mqteach.baselines.dijkstra import dijkstra
+from mqteach.baselines.plan import grid_path_cost
 from mqteach.gridworld import GridWorld
 
 

@@ -139,7 +139,7 @@ def test_replanning_replans_on_schedule_and_caches_by_cell(world):
 
 
 def test_replanning_astar_with_the_real_planner(world):
-    pytest.importorskip("baselines.astar")
+    pytest.importorskip("mqteach.baselines.astar")
     ctrl = ReplanningAStar(world, every=2.0)
     water = make_current("double-gyre", world, 0.5, seed=0)
     ep = simulate(world, water, ctrl, seed=0)

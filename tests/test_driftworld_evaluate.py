@@ -119,7 +119,7 @@ def test_bad_evaluation_input(world, controllers):
 
 def test_lineup_trains_for_the_current(world):
     pytest.importorskip("mqteach.learner")
-    pytest.importorskip("baselines.astar")
+    pytest.importorskip("mqteach.baselines.astar")
     lineup = Lineup(world, "grid-drift", include=("A*", "softmax", "optimal"), episodes=300)
     ctrls = lineup(0.3)
     assert list(ctrls) == ["A*", "softmax", "optimal"]
@@ -134,7 +134,7 @@ def test_lineup_trains_for_the_current(world):
 
 def test_lineup_follows_a_reproducible_ompl_plan(world):
     pytest.importorskip("ompl")
-    pytest.importorskip("baselines.ompl_planners")
+    pytest.importorskip("mqteach.baselines.ompl_planners")
     a = Lineup(world, "vortex", include=("OMPL",))(0.5)["OMPL"]
     b = Lineup(world, "vortex", include=("OMPL",))(0.5)["OMPL"]
     np.testing.assert_array_equal(a.waypoints, b.waypoints)  # seeded, iteration-bounded

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import mqteach
-from baselines.plan import continuous_path_cost
+from mqteach.baselines.plan import continuous_path_cost
 from mqteach.continuous import ContinuousWorld
 from mqteach.gridworld import GridWorld
 
@@ -64,11 +64,11 @@ def test_missing_wheel_gives_a_clear_import_error_and_astar_still_works():
         """
         import sys
         sys.modules["ompl"] = None  # as on Windows or Linux aarch64
-        import mqteach, baselines
-        from baselines import astar
+        import mqteach, mqteach.baselines
+        from mqteach.baselines import astar
         assert astar(mqteach.maps.wei_ni_2019()).solved
         try:
-            import baselines.ompl_planners
+            import mqteach.baselines.ompl_planners
         except ImportError as exc:
             print(exc)
         else:
@@ -77,13 +77,13 @@ def test_missing_wheel_gives_a_clear_import_error_and_astar_still_works():
     )
     assert proc.returncode == 0, proc.stderr
     assert "needs the 'ompl' package" in proc.stdout
-    assert "baselines.astar.astar" in proc.stdout
+    assert "mqteach.baselines.astar.astar" in proc.stdout
 
 
 @needs_ompl
 @pytest.mark.parametrize("planner", PLANNERS)
 def test_paths_are_valid_and_costed(world, planner):
-    from baselines.ompl_planners import plan_ompl
+    from mqteach.baselines.ompl_planners import plan_ompl
 
     plan = plan_ompl(world, planner=planner, iterations=SMALL[planner])
     assert plan.solved, plan.reason
@@ -104,7 +104,7 @@ def test_paths_are_valid_and_costed(world, planner):
 @needs_ompl
 @pytest.mark.parametrize("planner", PLANNERS)
 def test_same_seed_same_path_different_seed_different_path(world, planner):
-    from baselines.ompl_planners import plan_ompl
+    from mqteach.baselines.ompl_planners import plan_ompl
 
     a = plan_ompl(world, planner=planner, seed=3, iterations=SMALL[planner])
     b = plan_ompl(world, planner=planner, seed=3, iterations=SMALL[planner])
@@ -117,7 +117,7 @@ def test_same_seed_same_path_different_seed_different_path(world, planner):
 @needs_ompl
 def test_seed_zero_and_one_differ(world):
     # OMPL maps a seed of 0 to 1; plan_ompl passes seed + 1 so they stay distinct
-    from baselines.ompl_planners import plan_ompl
+    from mqteach.baselines.ompl_planners import plan_ompl
 
     a = plan_ompl(world, planner="RRTstar", seed=0, iterations=300)
     b = plan_ompl(world, planner="RRTstar", seed=1, iterations=300)
@@ -128,7 +128,7 @@ def test_seed_zero_and_one_differ(world):
 def test_in_process_planning_is_seeded_once_and_quiet_at_exit():
     code = """
         import mqteach
-        from baselines.ompl_planners import plan_ompl
+        from mqteach.baselines.ompl_planners import plan_ompl
         g = mqteach.maps.wei_ni_2019()
         first = plan_ompl(g, planner="RRTstar", seed=5, iterations=300, isolate=False)
         second = plan_ompl(g, planner="RRTstar", seed=5, iterations=300, isolate=False)
@@ -150,7 +150,7 @@ def test_isolated_planning_is_quiet():
     proc = run_python(
         """
         import mqteach
-        from baselines.ompl_planners import plan_ompl
+        from mqteach.baselines.ompl_planners import plan_ompl
         p = plan_ompl(mqteach.maps.wei_ni_2019(), planner="PRMstar", iterations=200)
         print(p.solved)
         """
@@ -160,7 +160,7 @@ def test_isolated_planning_is_quiet():
 
 @needs_ompl
 def test_danger_objectives_trade_length_for_safety(world):
-    from baselines.ompl_planners import plan_ompl
+    from mqteach.baselines.ompl_planners import plan_ompl
 
     length = plan_ompl(world, planner="RRTstar", objective="length", iterations=600)
     weighted = plan_ompl(world, planner="RRTstar", objective="weighted", iterations=600)
@@ -174,7 +174,7 @@ def test_danger_objectives_trade_length_for_safety(world):
 
 @needs_ompl
 def test_time_budget_is_not_reproducible(world):
-    from baselines.ompl_planners import plan_ompl
+    from mqteach.baselines.ompl_planners import plan_ompl
 
     plan = plan_ompl(world, planner="RRTstar", iterations=None, time_limit=0.2)
     assert plan.solved and plan.seed is None and "0.2 s" in plan.reason
@@ -186,7 +186,7 @@ def test_time_budget_is_not_reproducible(world):
 def test_safety_timeout_bounds_an_iteration_budget(world):
     import time
 
-    from baselines.ompl_planners import plan_ompl
+    from mqteach.baselines.ompl_planners import plan_ompl
 
     # a budget that would run for hours: the safety timeout stops it, best path kept
     t0 = time.perf_counter()
@@ -210,7 +210,7 @@ def test_safety_timeout_bounds_an_iteration_budget(world):
 
 @needs_ompl
 def test_the_isolated_process_always_has_a_timeout(world, monkeypatch):
-    import baselines.ompl_planners as op
+    import mqteach.baselines.ompl_planners as op
 
     seen = []
 
@@ -228,7 +228,7 @@ def test_the_isolated_process_always_has_a_timeout(world, monkeypatch):
 
 @needs_ompl
 def test_custom_start_and_goal(world):
-    from baselines.ompl_planners import plan_ompl
+    from mqteach.baselines.ompl_planners import plan_ompl
 
     plan = plan_ompl(world, planner="RRTConnect", start=(15.5, 2.5), goal=(3.5, 17.5))
     assert plan.solved
@@ -238,7 +238,7 @@ def test_custom_start_and_goal(world):
 
 @needs_ompl
 def test_no_path_within_the_budget_is_an_unsolved_plan():
-    from baselines.ompl_planners import plan_ompl
+    from mqteach.baselines.ompl_planners import plan_ompl
 
     grid = GridWorld.from_ascii(WALL_WITH_A_GAP)
     plan = plan_ompl(grid, planner="RRTConnect", iterations=3000, robot_radius=0.55)
@@ -253,7 +253,7 @@ def test_no_path_within_the_budget_is_an_unsolved_plan():
 
 @needs_ompl
 def test_plans_pickle():
-    from baselines.ompl_planners import plan_ompl
+    from mqteach.baselines.ompl_planners import plan_ompl
 
     plan = plan_ompl(mqteach.maps.wei_ni_2019(), planner="RRTConnect")
     again = pickle.loads(pickle.dumps(plan))
@@ -262,7 +262,7 @@ def test_plans_pickle():
 
 @needs_ompl
 def test_bad_input(world):
-    from baselines.ompl_planners import plan_ompl
+    from mqteach.baselines.ompl_planners import plan_ompl
 
     with pytest.raises(ValueError, match="start .* is in collision"):
         plan_ompl(world, start=(2.5, 2.5))  # inside the obstacle block at rows, cols 2-4

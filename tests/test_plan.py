@@ -10,10 +10,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import mqteach
-from baselines import Plan, astar
-from baselines.clearance import DiscChecker, point_rect_distance, segment_rect_distance
-from baselines.danger_field import DangerField, danger_raster
-from baselines.plan import continuous_path_cost, grid_path_cost, unsolved
+from mqteach.baselines import Plan, astar
+from mqteach.baselines.clearance import DiscChecker, point_rect_distance, segment_rect_distance
+from mqteach.baselines.danger_field import DangerField, danger_raster
+from mqteach.baselines.plan import continuous_path_cost, grid_path_cost, unsolved
 from mqteach.continuous import ContinuousWorld, Rect
 from mqteach.gridworld import GridWorld
 

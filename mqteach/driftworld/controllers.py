@@ -76,7 +76,7 @@ def _is_number(v) -> bool:
 
 
 def _waypoints(plan) -> np.ndarray:
-    """(n, 2) metric waypoints of a ``baselines.plan.Plan`` or of an array."""
+    """(n, 2) metric waypoints of a ``mqteach.baselines.plan.Plan`` or of an array."""
     if hasattr(plan, "waypoints"):
         if not getattr(plan, "solved", True):
             raise ValueError(
@@ -101,7 +101,7 @@ class PlanFollower:
     """Track a fixed plan's waypoints with PD control; never replan.
 
     Args:
-        plan: a ``baselines.plan.Plan`` (its ``waypoints``) or an (n, 2) array of
+        plan: a ``mqteach.baselines.plan.Plan`` (its ``waypoints``) or an (n, 2) array of
             metric (x, y) waypoints, the last one the goal.
         kp: N/m, the proportional gain toward the current waypoint.
         kd: N s/m, the damping gain on the robot's velocity.
@@ -146,7 +146,7 @@ class ReplanningAStar(PlanFollower):
         weights: the planner's objective weights (path, safety).
         every: s, the replanning period (> 0).
         planner: ``planner(grid, weights=..., start=cell, cell_size=...) -> Plan``
-            (default ``baselines.astar.astar``). Plans are cached per start cell: the map is
+            (default ``mqteach.baselines.astar.astar``). Plans are cached per start cell: the map is
             static, so a plan from a cell is always the same.
         kp, kd, reach: as :class:`PlanFollower`.
     """
@@ -170,7 +170,7 @@ class ReplanningAStar(PlanFollower):
         if self.every == 0:
             raise ValueError("every must be > 0 seconds (the replanning period), got 0")
         if planner is None:
-            from baselines.astar import astar as planner
+            from ..baselines.astar import astar as planner
         self.planner = planner
         self._cache: dict[tuple[int, int], list] = {}
         first = self._plan_from(grid.start)
@@ -189,7 +189,7 @@ class ReplanningAStar(PlanFollower):
         super().reset(world, robot, rng)
         self._world = world
         self._radius = robot.radius
-        from baselines.clearance import segment_rect_distance
+        from ..baselines.clearance import segment_rect_distance
 
         self._segment_rect_distance = segment_rect_distance
         self._rects = [(r.x0, r.y0, r.x1, r.y1) for r in world.obstacles]

@@ -16,7 +16,7 @@ from collections.abc import Callable, Iterable, Mapping
 
 import numpy as np
 
-from .._checks import _show
+from ..validation import short_repr
 from .currents import make_current
 from .simulate import DT, METRICS, TIME_LIMIT, simulate
 
@@ -35,7 +35,7 @@ def _seeds(seeds) -> list[int]:
         out = [int(s) for s in seeds]
     except (TypeError, ValueError):
         raise TypeError(
-            f"seeds must be a count or an iterable of ints, got {_show(seeds)}"
+            f"seeds must be a count or an iterable of ints, got {short_repr(seeds)}"
         ) from None
     if not out:
         raise ValueError("seeds must not be empty")

@@ -1,7 +1,7 @@
 """The standard controllers of the comparison, built for one current and strength.
 
-* ``"A*"``: a :class:`PlanFollower` of ``baselines.astar.astar`` (drift-free grid plan).
-* ``"OMPL"``: a :class:`PlanFollower` of ``baselines.ompl_planners.plan_ompl``
+* ``"A*"``: a :class:`PlanFollower` of ``mqteach.baselines.astar.astar`` (drift-free grid plan).
+* ``"OMPL"``: a :class:`PlanFollower` of ``mqteach.baselines.ompl_planners.plan_ompl``
   (RRT*, path length, a fixed seed and iteration count: a reproducible plan).
 * ``"replanning A*"``: :class:`ReplanningAStar`, replanning every 2 s.
 * a learned policy per strategy (``"softmax"``, ``"epsilon-greedy"``, ...): the
@@ -80,13 +80,13 @@ class Lineup:
             return self._static
         world = self.world
         if "A*" in self.include or "replanning A*" in self.include:
-            from baselines.astar import astar
+            from ..baselines.astar import astar
 
             self.plans["A*"] = astar(world.grid, weights=self.weights, cell_size=world.cell_size)
         if "A*" in self.include:
             self._static["A*"] = PlanFollower(self.plans["A*"], label="A*")
         if "OMPL" in self.include:
-            from baselines.ompl_planners import plan_ompl
+            from ..baselines.ompl_planners import plan_ompl
 
             plan = plan_ompl(
                 world,

@@ -71,7 +71,7 @@ def drift_prob(answer):
 def astar_success(answer):
     """Success rate of the A* plan follower (weights (0.5, 0.5)) in the double gyre
     at 2.5 m/s over seeds 0-9."""
-    from baselines.astar import astar
+    from mqteach.baselines.astar import astar
 
     from ..driftworld import PlanFollower
     from ..driftworld.evaluate import evaluate, summarise

@@ -2,7 +2,7 @@
 
 Dijkstra (1959), "A note on two problems in connexion with graphs". It reads the
 MDP's own model (``mdp.outcomes``: next state and vector reward of every state and
-action), not the grid's move rules, so agreeing with :func:`baselines.astar.astar`
+action), not the grid's move rules, so agreeing with :func:`mqteach.baselines.astar.astar`
 checks both the search and that A*'s moves and costs are the MDP's. It settles
 every reachable state (no heuristic, no early exit). Edge cost of (s, a) is the
 scalarised reward negated, ``-weights . r(s, a)`` (>= 0 on the grids here).
@@ -15,8 +15,8 @@ import heapq
 
 import numpy as np
 
-from mqteach._checks import check_weights
-from mqteach.momdp import MOMDP
+from ..momdp import MOMDP
+from ..validation import check_weights
 
 
 def dijkstra(mdp: MOMDP, weights, source: int | None = None):

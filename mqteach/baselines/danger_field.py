@@ -16,7 +16,7 @@ ones); with an even ``RASTER_PER_CELL`` every centre is a raster node, so each r
 square lies inside one bilinear piece and :meth:`DangerField.at` equals
 ``world.danger`` exactly (up to rounding): the midpoint rule is the only
 approximation. A returned plan's cost is measured on ``world.danger`` itself
-(:func:`baselines.plan.continuous_path_cost`, Simpson at 0.01 cells).
+(:func:`mqteach.baselines.plan.continuous_path_cost`, Simpson at 0.01 cells).
 """
 
 from __future__ import annotations

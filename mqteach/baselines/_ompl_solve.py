@@ -1,10 +1,13 @@
-"""The OMPL side of :func:`baselines.ompl_planners.plan_ompl`: one planning problem in,
+"""The OMPL side of :func:`mqteach.baselines.ompl_planners.plan_ompl`: one planning problem in,
 plain lists out.
 
 It reads a problem made of builtins only (no numpy, no mqteach) and returns one, so
 it runs the same in this process or in a fresh one:
-``python -m baselines._ompl_solve IN OUT`` reads a pickled problem from IN and
-writes the pickled answer to OUT. A fresh process is how a seed gives the same
+``python path/to/_ompl_solve.py IN OUT`` reads a pickled problem from IN and writes
+the pickled answer to OUT. The fresh process runs this file as a script, not as
+``-m mqteach.baselines._ompl_solve``, so that it imports only OMPL and its two
+plain-Python siblings (not mqteach, numpy or the package's ``__init__``): a start
+costs the interpreter and OMPL, nothing more. A fresh process is how a seed gives the same
 plan on every call: OMPL takes its seed once per process, before any planner
 exists (``ou.RNG.setSeed``), and keeps drawing from that stream afterwards.
 Every OMPL object lives inside :func:`solve`, so none is alive at interpreter
@@ -22,8 +25,12 @@ from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
 
-from .clearance import DiscChecker
-from .danger_field import DangerField
+if __package__:
+    from .clearance import DiscChecker
+    from .danger_field import DangerField
+else:  # run as a script (see above): this file's folder is sys.path[0]
+    from clearance import DiscChecker
+    from danger_field import DangerField
 
 PLANNERS = ("RRTConnect", "RRTstar", "InformedRRTstar", "BITstar", "PRMstar")
 LOG_LEVELS = {"none": ou.LOG_NONE, "error": ou.LOG_ERROR, "warn": ou.LOG_WARN, "info": ou.LOG_INFO}
@@ -67,7 +74,7 @@ def _make_objective(si, problem, field):
 
 
 def solve(problem: dict) -> dict:
-    """Plan one problem (see :func:`baselines.ompl_planners.plan_ompl` for the keys)."""
+    """Plan one problem (see :func:`mqteach.baselines.ompl_planners.plan_ompl` for the keys)."""
     ou.setLogLevel(LOG_LEVELS[problem["log_level"]])
     seed = problem["seed"]
     seeded = False
@@ -121,7 +128,7 @@ def solve(problem: dict) -> dict:
     else:
         count = planner.numIterations
     budget, limit = problem["iterations"], problem["time_limit"]
-    # Always a wall-clock bound (see baselines.ompl_planners): "safety" when it, not the
+    # Always a wall-clock bound (see mqteach.baselines.ompl_planners): "safety" when it, not the
     # caller's time_limit, is what stops the planner.
     safety = problem.get("safety_timeout")
     stopped = []

@@ -46,11 +46,10 @@ import time
 
 import numpy as np
 
-from mqteach._checks import check_weights
-from mqteach.actions import move_length
-from mqteach.drift import land
-from mqteach.gridworld import GridWorld
-
+from ..actions import move_length
+from ..drift import land
+from ..gridworld import GridWorld
+from ..validation import check_weights
 from .plan import Plan, grid_path_cost, unsolved
 
 SQRT2_MINUS_1 = math.sqrt(2.0) - 1.0
@@ -83,7 +82,7 @@ def astar(
     """The cheapest drift-free path on ``grid`` from ``start`` to ``goal`` (default:
     the grid's) for the synthetic objective ``weights`` (see the module docstring).
 
-    Returns a :class:`~baselines.plan.Plan` with ``cells``, ``actions`` and
+    Returns a :class:`~mqteach.baselines.plan.Plan` with ``cells``, ``actions`` and
     ``waypoints`` (cell centres, ``cell_size`` metres per cell); ``iterations`` is
     the number of nodes expanded. When no drift-free path exists the plan has
     ``solved=False`` and says so. A start or goal on an obstacle is a ValueError.
@@ -91,8 +90,8 @@ def astar(
     if not isinstance(grid, GridWorld):
         raise TypeError(f"grid must be a mqteach GridWorld, got {type(grid).__name__}")
     w = check_weights(weights, 2)
-    start = grid.start if start is None else grid._check_cell("start", start)
-    goal = grid.goal if goal is None else grid._check_cell("goal", goal)
+    start = grid.start if start is None else grid.check_cell("start", start)
+    goal = grid.goal if goal is None else grid.check_cell("goal", goal)
     if not (isinstance(cell_size, int | float) and cell_size > 0):
         raise ValueError(f"cell_size must be a number > 0, got {cell_size!r}")
     w_path, w_safety = float(w[0]), float(w[1])

@@ -9,10 +9,10 @@ The world is :class:`mqteach.continuous.ContinuousWorld` (x east, y south, metre
 the robot is a disc of radius ``robot_radius``; a state is valid when its clearance
 (distance to the nearest obstacle rectangle or border wall) exceeds
 ``robot_radius + margin``, and a motion when the whole straight segment keeps that
-clearance, checked exactly (:mod:`baselines.clearance`), so a plan never grazes a
+clearance, checked exactly (:mod:`mqteach.baselines.clearance`), so a plan never grazes a
 corner. The margin is room for a controller that follows the plan imperfectly.
 
-Objectives (the MDP's two, measured along the path; see :mod:`baselines.plan`):
+Objectives (the MDP's two, measured along the path; see :mod:`mqteach.baselines.plan`):
 
 - ``"length"``: path length (OMPL's C++ objective);
 - ``"danger"``: danger exposure only, ``(1/h) int danger ds`` (weights (0, 1)), with
@@ -61,14 +61,13 @@ Refused: PRM* with a danger objective (PRM* holds its graph lock while calling t
 Python objective, which needs the interpreter lock: a deadlock in OMPL 2.0).
 
 This module needs the ``ompl`` wheel (Linux x86-64, macOS arm64); elsewhere importing
-it raises ImportError, and :func:`baselines.astar.astar` still works.
+it raises ImportError, and :func:`mqteach.baselines.astar.astar` still works.
 """
 
 from __future__ import annotations
 
 import math
 import numbers
-import os
 import pickle
 import subprocess
 import sys
@@ -79,18 +78,17 @@ try:
     from ompl import base as _ompl_base  # noqa: F401  (the compiled extension must load)
 except ImportError as exc:
     raise ImportError(
-        "baselines.ompl_planners needs the 'ompl' package (pip install 'ompl>=2.0'), which "
+        "mqteach.baselines.ompl_planners needs the 'ompl' package (pip install 'ompl>=2.0'), which "
         "has wheels only for Linux x86-64 and macOS arm64 and is not importable here "
-        f"({exc}). Use the grid planner baselines.astar.astar instead; the rest of mqteach "
+        f"({exc}). Use the grid planner mqteach.baselines.astar.astar instead; the rest of mqteach "
         "does not need OMPL."
     ) from exc
 
 import numpy as np
 
-from mqteach._checks import _show, check_nonnegative, check_weights
-from mqteach.continuous import ContinuousWorld
-from mqteach.gridworld import GridWorld
-
+from ..continuous import ContinuousWorld
+from ..gridworld import GridWorld
+from ..validation import check_nonnegative, check_weights, short_repr
 from .danger_field import danger_raster
 from .plan import Plan, continuous_path_cost, unsolved
 
@@ -117,7 +115,7 @@ DEFAULT_MARGIN = 0.05
 SAFETY_TIMEOUT = 300.0  # s, the wall-clock limit of every call (module docstring)
 PROCESS_GRACE = 60.0  # s, allowed to the isolated process beyond its planner's limit
 GOAL_TOLERANCE = 1e-6  # in cells: plans end on the goal point itself
-_ROOT = Path(__file__).resolve().parents[1]
+_WORKER = Path(__file__).with_name("_ompl_solve.py")  # run as a script (its docstring)
 
 
 def plan_ompl(
@@ -160,8 +158,8 @@ def plan_ompl(
         isolate: plan in a fresh process (reproducible per call) or in this one.
         verbose: let OMPL log at Info level (default: silent).
 
-    Returns a :class:`~baselines.plan.Plan` (``cells`` None; ``cost`` measured by
-    :func:`baselines.plan.continuous_path_cost`). No path within the budget is a
+    Returns a :class:`~mqteach.baselines.plan.Plan` (``cells`` None; ``cost`` measured by
+    :func:`mqteach.baselines.plan.continuous_path_cost`). No path within the budget is a
     plan with ``solved=False`` and the reason. A start or goal whose disc touches an
     obstacle or the border is a ValueError.
     """
@@ -183,7 +181,7 @@ def plan_ompl(
     elif weights is not None:
         raise ValueError(
             f"weights are only for objective='weighted'; objective={objective!r} fixes "
-            f"them, got weights={_show(weights)}"
+            f"them, got weights={short_repr(weights)}"
         )
     else:
         w = np.array([1.0, 0.0]) if objective == "length" else np.array([0.0, 1.0])
@@ -199,11 +197,13 @@ def plan_ompl(
         or not isinstance(seed, numbers.Integral)
         or not 0 <= seed <= MAX_SEED
     ):
-        raise ValueError(f"seed must be an integer in [0, {MAX_SEED}] or None, got {_show(seed)}")
+        raise ValueError(
+            f"seed must be an integer in [0, {MAX_SEED}] or None, got {short_repr(seed)}"
+        )
     if iterations is not None and (
         isinstance(iterations, bool) or not isinstance(iterations, numbers.Integral)
     ):
-        raise TypeError(f"iterations must be an integer >= 1 or None, got {_show(iterations)}")
+        raise TypeError(f"iterations must be an integer >= 1 or None, got {short_repr(iterations)}")
     if iterations is not None and iterations < 1:
         raise ValueError(f"iterations must be an integer >= 1 or None, got {iterations!r}")
     if time_limit is not None:
@@ -291,7 +291,7 @@ def _check_point(world, name, point, R) -> tuple[float, float]:
     try:
         x, y = (float(v) for v in point)
     except (TypeError, ValueError):
-        raise TypeError(f"{name} must be a metric (x, y) pair, got {_show(point)}") from None
+        raise TypeError(f"{name} must be a metric (x, y) pair, got {short_repr(point)}") from None
     clearance = float(world.clearance(x, y))
     if not clearance > R:
         raise ValueError(
@@ -316,20 +316,17 @@ def _run_here(problem: dict) -> dict:
 
 
 def _run_isolated(problem: dict, timeout: float) -> dict | None:
-    """Run :func:`baselines._ompl_solve.solve` in a fresh interpreter (see the module
+    """Run :func:`mqteach.baselines._ompl_solve.solve` in a fresh interpreter (see the module
     docstring); its output, OMPL's logs included, is captured, shown only on failure.
     None if the process runs longer than ``timeout`` seconds (it is then killed)."""
-    env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(_ROOT), env.get("PYTHONPATH")]))
     with tempfile.TemporaryDirectory(prefix="mqteach-ompl-") as tmp:
         src, dst = Path(tmp, "problem.pkl"), Path(tmp, "answer.pkl")
         src.write_bytes(pickle.dumps(problem))
         try:
             proc = subprocess.run(
-                [sys.executable, "-m", "baselines._ompl_solve", str(src), str(dst)],
+                [sys.executable, str(_WORKER), str(src), str(dst)],
                 capture_output=True,
                 text=True,
-                env=env,
                 timeout=timeout,
             )
         except subprocess.TimeoutExpired:

@@ -32,12 +32,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from mqteach.actions import move_length
+from ..actions import move_length
 
 
 @dataclass(frozen=True, eq=False)
 class Plan:
-    """What every planner in :mod:`baselines` returns.
+    """What every planner in :mod:`mqteach.baselines` returns.
 
     Attributes:
         planner: the planner's name ("A*", "RRTstar", ...).

@@ -1,0 +1,146 @@
+"""Input checks shared by the public entry points (the library, the planners, the CLI).
+
+Every error names the parameter, shows the value it got and says what is allowed.
+Type errors are TypeErrors (a bool or a string where a number is wanted: ``True``
+is an ``int`` to Python, never a count or a probability here), range errors are
+ValueErrors. Each check returns the value converted to a plain Python or numpy type,
+so a caller writes ``x = check_...("x", x)`` and uses ``x`` from then on.
+
+This module is public (like scikit-learn's ``utils.validation``): packages built on
+mqteach use these checks to give the same messages.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+
+import numpy as np
+
+
+def short_repr(value, limit: int = 80) -> str:
+    """``repr(value)``, cut to ``limit`` characters (a bad value can be a huge array)."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _is_real(value) -> bool:
+    return isinstance(value, numbers.Real) and not isinstance(value, bool | np.bool_)
+
+
+def _is_int(value) -> bool:
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool | np.bool_)
+
+
+def check_real(
+    name: str,
+    value,
+    low: float = -math.inf,
+    high: float = math.inf,
+    *,
+    low_open: bool = False,
+    high_open: bool = False,
+) -> float:
+    """A finite real number in the interval from ``low`` to ``high`` (closed unless
+    ``low_open``/``high_open``). NaN and the infinities are always refused."""
+    left, right = "(" if low_open else "[", ")" if high_open else "]"
+    allowed = f"a finite number in {left}{low:g}, {high:g}{right}"
+    if low == -math.inf and high == math.inf:
+        allowed = "a finite number"
+    elif high == math.inf:
+        allowed = f"a finite number {'>' if low_open else '>='} {low:g}"
+    if not _is_real(value):
+        raise TypeError(f"{name} must be {allowed}, got {short_repr(value)}")
+    value = float(value)
+    too_low = value <= low if low_open else value < low
+    too_high = value >= high if high_open else value > high
+    if not math.isfinite(value) or too_low or too_high:
+        raise ValueError(f"{name} must be {allowed}, got {value!r}")
+    return value
+
+
+def check_probability(name: str, value) -> float:
+    """A number in [0, 1]."""
+    if not _is_real(value):
+        raise TypeError(f"{name} must be a real number in [0, 1], got {short_repr(value)}")
+    value = float(value)
+    if not 0.0 <= value <= 1.0:
+        raise ValueError(f"{name} must be in [0, 1], got {value!r}")
+    return value
+
+
+def check_gamma(gamma) -> float:
+    """A discount factor in [0, 1]; whether 1 is allowed depends on the MDP (see dp)."""
+    return check_probability("gamma", gamma)
+
+
+def check_positive_int(name: str, value, minimum: int = 1) -> int:
+    """An integer >= ``minimum`` (Python or numpy integer; not a bool, not 3.0)."""
+    if not _is_int(value):
+        raise TypeError(f"{name} must be an integer >= {minimum}, got {short_repr(value)}")
+    if value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def check_seed(name: str, value) -> int:
+    """A seed: an integer >= 0 (numpy's ``SeedSequence`` refuses negative entropy)."""
+    return check_positive_int(name, value, minimum=0)
+
+
+def check_nonnegative(name: str, value) -> float:
+    """A finite real number >= 0."""
+    if not _is_real(value):
+        raise TypeError(f"{name} must be a real number >= 0, got {short_repr(value)}")
+    value = float(value)
+    if not (np.isfinite(value) and value >= 0.0):
+        raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+    return value
+
+
+def check_weights(weights, n_objectives: int) -> np.ndarray:
+    """Objective weights: n_objectives finite numbers >= 0, not all zero.
+
+    Returned normalised to sum to 1 (the synthetic objective's convention), so
+    ``(1, 1)`` and ``(0.5, 0.5)`` mean the same trade-off. Bools and strings are
+    refused (``[True, False]`` is not a trade-off, ``"12"`` not two numbers).
+    """
+    try:
+        items = None if isinstance(weights, str | bytes) else np.asarray(weights, dtype=object)
+    except (TypeError, ValueError):
+        items = None
+    if items is None or not all(_is_real(v) for v in items.ravel()):
+        raise TypeError(
+            f"weights must be a sequence of {n_objectives} real numbers, got {short_repr(weights)}"
+        )
+    w = items.astype(float)
+    if w.shape != (n_objectives,):
+        raise ValueError(
+            f"weights must have length {n_objectives} (one per objective), "
+            f"got shape {w.shape} from {short_repr(weights)}"
+        )
+    if not np.all(np.isfinite(w)):
+        raise ValueError(f"weights must be finite, got {short_repr(weights)}")
+    if np.any(w < 0):
+        raise ValueError(f"weights must be >= 0, got {short_repr(weights)}")
+    total = w.sum()
+    if total <= 0:
+        raise ValueError(
+            f"weights must not all be zero (they are normalised), got {short_repr(weights)}"
+        )
+    return w / total
+
+
+# The name every module used while this was the private ``_checks``.
+_show = short_repr
+
+__all__ = [
+    "check_gamma",
+    "check_nonnegative",
+    "check_positive_int",
+    "check_probability",
+    "check_real",
+    "check_seed",
+    "check_weights",
+    "short_repr",
+]
