@@ -1,7 +1,19 @@
-"""The ``mqteach`` command. Each subcommand lives in its own module, imported only
-when that subcommand runs, so ``mqteach --help`` stays fast.
+"""The ``mqteach`` command: a user's mistake is a message and exit status 2, never a
+traceback.
 
-A subcommand module provides ``add_arguments(parser)`` and ``run(args) -> int``.
+Each subcommand lives in its own module, imported only when that subcommand runs,
+so ``mqteach --help`` stays fast. A subcommand module provides
+
+* ``add_arguments(parser)``: its arguments, each with a ``type=`` from
+  :mod:`mqteach.argtypes` that checks the value while parsing;
+* optionally ``check_arguments(args, parser)``: checks that involve several
+  arguments (weights not all zero), calling ``parser.error``;
+* ``run(args) -> int``: the work, writing outputs atomically (:mod:`mqteach.outputs`).
+
+So every bad argument (and every unwritable output path) is refused before anything
+is computed. Exit status: :data:`EXIT_STATUS`. An error while running (a file that
+cannot be written after all, a bug) is one line on stderr and status 1; ``mqteach
+--traceback COMMAND ...`` shows the traceback instead.
 """
 
 from __future__ import annotations
@@ -20,22 +32,99 @@ COMMANDS = {
         "evaluate controllers in the pymunk drift world; print the table",
     ),
 }
+EXIT_OK, EXIT_FAILURE, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+EXIT_STATUS = """exit status:
+  0    success
+  1    failure while running (an output that could not be written, a bug);
+       the previous outputs are left as they were
+  2    usage error: a missing or bad argument (nothing was computed or written)
+  130  interrupted (Ctrl-C); the previous outputs are left as they were"""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with the exit status section under every help text."""
+
+    def __init__(self, **kwargs):
+        kwargs.setdefault("formatter_class", argparse.RawDescriptionHelpFormatter)
+        kwargs.setdefault("epilog", EXIT_STATUS)
+        super().__init__(**kwargs)
+
+
+def _top_parser() -> argparse.ArgumentParser:
+    from . import __version__
+
+    width = max(map(len, COMMANDS))
+    listing = "\n".join(f"  {name:<{width}}  {text}" for name, (_, text) in COMMANDS.items())
+    parser = _Parser(
+        prog="mqteach",
+        usage="mqteach [--traceback] COMMAND [ARGS ...]",
+        description="Multi-objective Q-learning for robot pathfinding (Wei and Ni, 2019).\n\n"
+        f"commands:\n{listing}\n\n'mqteach COMMAND --help' shows a command's arguments.",
+    )
+    parser.add_argument("--version", action="version", version=f"mqteach {__version__}")
+    parser.add_argument(
+        "--traceback", action="store_true", help="show the traceback of an error while running"
+    )
+    parser.add_argument("command", choices=COMMANDS, metavar="COMMAND", help=argparse.SUPPRESS)
+    parser.add_argument("args", nargs=argparse.REMAINDER, help=argparse.SUPPRESS)
+    return parser
+
+
+def command_parser(name: str):
+    """``(module, parser)`` of the subcommand ``name``."""
+    module_name, help_text = COMMANDS[name]
+    module = import_module(module_name)
+    parser = _Parser(prog=f"mqteach {name}", description=help_text)
+    module.add_arguments(parser)
+    return module, parser
+
+
+def parse(argv):
+    """``(module, args, traceback)`` for ``argv``, or SystemExit (status 2 for a usage
+    error, 0 for --help and --version) exactly as the command would exit."""
+    top = _top_parser()
+    if not argv:
+        top.print_help(sys.stderr)
+        top.exit(EXIT_USAGE, "\nmqteach: error: a COMMAND is required\n")
+    ns = top.parse_args(argv)
+    module, parser = command_parser(ns.command)
+    args = parser.parse_args(ns.args)
+    check = getattr(module, "check_arguments", None)
+    if check is not None:
+        check(args, parser)
+    return module, args, ns.traceback
 
 
 def main(argv=None) -> int:
-    argv = sys.argv[1:] if argv is None else list(argv)
-    parser = argparse.ArgumentParser(prog="mqteach", description=__doc__.splitlines()[0])
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for name, (_, help_text) in COMMANDS.items():
-        sub.add_parser(name, help=help_text, add_help=False)
-    if not argv or argv[0] not in COMMANDS:
-        parser.parse_args(argv or ["--help"])
-        return 2
-    module_name, help_text = COMMANDS[argv[0]]
-    module = import_module(module_name)
-    cmd = argparse.ArgumentParser(prog=f"mqteach {argv[0]}", description=help_text)
-    module.add_arguments(cmd)
-    return int(module.run(cmd.parse_args(argv[1:])) or 0)
+    """Run the command; return its exit status (:data:`EXIT_STATUS`). Raises only with
+    ``--traceback`` (an error while running, re-raised)."""
+    argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
+    show_traceback = "--traceback" in argv[:1]
+    name = next((a for a in argv if a in COMMANDS), None)
+    try:
+        module, args, show_traceback = parse(argv)
+        return int(module.run(args) or EXIT_OK)
+    except SystemExit as exc:  # argparse: --help and --version (0), a usage error (2)
+        if exc.code is None or isinstance(exc.code, int):
+            return exc.code or EXIT_OK
+        print(exc.code, file=sys.stderr)
+        return EXIT_FAILURE
+    except KeyboardInterrupt:
+        print("\nmqteach: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except Exception as exc:
+        if show_traceback:
+            raise
+        where = f"mqteach {name}" if name else "mqteach"
+        kind = "error" if isinstance(exc, OSError | ValueError | TypeError) else "internal error"
+        print(f"{where}: {kind}: {exc}", file=sys.stderr)
+        if kind == "internal error":
+            print(
+                f"({type(exc).__name__}; this is a bug: rerun with 'mqteach --traceback ...' "
+                "and report the traceback)",
+                file=sys.stderr,
+            )
+        return EXIT_FAILURE
 
 
 if __name__ == "__main__":

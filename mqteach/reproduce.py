@@ -10,17 +10,31 @@ Writes into ``--out`` (default ``figures/``):
   in every cell; cells where it is not optimal (value iteration) are marked;
 * ``claims.md`` (the measured numbers and the paper's claims, with whether each
   holds) and ``claims.json`` (the same numbers, machine-readable).
+
+The claims compare the first and the last ``window`` episodes: the paper's 200
+(:data:`mqteach.experiment.LAST`), or half the run when it is shorter than 400
+episodes, and every table and figure says which window it used; so ``--episodes``
+is at least 2. The folder is written atomically (:mod:`mqteach.outputs`): a run that
+fails leaves the previous results whole, and ``--out`` must be new, empty or an
+earlier output of this command (checked before the experiment starts).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from dataclasses import asdict
 from pathlib import Path
 
+from . import argtypes
 from .experiment import DEFAULT_RUNS, LAST, run_experiment
 from .learner import DEFAULT_EPISODES
+from .outputs import atomic_dir
 from .paths import most_likely_path
+
+FIGURES = ("fig2_paths.png", "fig3_learning_curves.png", "fig4_policies.png")
+TABLES = ("claims.md", "claims.json")
+OUTPUTS = FIGURES + TABLES
 
 LABELS = {
     "epsilon-greedy": "standard MQ-Learning (epsilon-greedy)",
@@ -30,43 +44,65 @@ LABELS = {
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("--out", default="figures", help="directory for figures and tables")
-    parser.add_argument("--runs", type=int, default=DEFAULT_RUNS, help="runs per strategy")
-    parser.add_argument("--episodes", type=int, default=DEFAULT_EPISODES, help="episodes per run")
-    parser.add_argument("--seed", type=int, default=0, help="root seed of the runs")
+    parser.add_argument(
+        "--out",
+        type=argtypes.output_dir(OUTPUTS),
+        default="figures",
+        help="directory for figures and tables: new, empty, or an earlier output of this "
+        "command, which is replaced as a whole (default: figures)",
+    )
+    parser.add_argument(
+        "--runs", type=argtypes.positive_int, default=DEFAULT_RUNS, help="runs per strategy"
+    )
+    parser.add_argument(
+        "--episodes",
+        type=argtypes.integer(2),
+        default=DEFAULT_EPISODES,
+        help=f"episodes per run, >= 2 (claims compare the first and last {LAST} episodes, "
+        "or halves of a shorter run)",
+    )
+    parser.add_argument("--seed", type=argtypes.seed, default=0, help="root seed of the runs, >= 0")
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+
+
+def claims_window(episodes: int) -> int:
+    """The episodes each claim averages over: the paper's 200, or half a shorter run
+    (so the first and the last window never overlap)."""
+    return min(LAST, episodes // 2)
 
 
 def run(args) -> int:
     from .maps import wei_ni_2019
 
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     grid = wei_ni_2019()
     ex = run_experiment(
         grid, runs=args.runs, episodes=args.episodes, seed=args.seed, progress=not args.no_progress
     )
-    written = write_figures(ex, out)
+    window = claims_window(args.episodes)
+    ex = dataclasses.replace(ex, last=window)
     table = ex.claims_markdown()
-    (out / "claims.md").write_text(
-        "# Wei and Ni (2019), reproduced with mqteach\n\n"
-        f"Map `maps.wei_ni_2019()`, {args.runs} runs x {args.episodes} episodes per strategy, "
-        f"seed {args.seed}, library defaults (see `mqteach.strategies`, `mqteach.learner`).\n\n"
-        + table
-    )
-    data = {
-        "runs": args.runs,
-        "episodes": args.episodes,
-        "seed": args.seed,
-        "optimal_expected_steps": ex.optimal_steps,
-        "summary": [asdict(s) for s in ex.summary()],
-        "claims": [asdict(c) for c in ex.claims()],
-    }
-    (out / "claims.json").write_text(json.dumps(data, indent=2) + "\n")
-    written += [out / "claims.md", out / "claims.json"]
+    note = "" if window == LAST else f" (the paper's window is {LAST}; this run is shorter)"
+    with atomic_dir(args.out, OUTPUTS) as tmp:
+        write_figures(ex, tmp)
+        (tmp / "claims.md").write_text(
+            "# Wei and Ni (2019), reproduced with mqteach\n\n"
+            f"Map `maps.wei_ni_2019()`, {args.runs} runs x {args.episodes} episodes per "
+            f"strategy, seed {args.seed}, claims over the first and last {window} episodes"
+            f"{note}, library defaults (see `mqteach.strategies`, `mqteach.learner`).\n\n" + table
+        )
+        data = {
+            "runs": args.runs,
+            "episodes": args.episodes,
+            "seed": args.seed,
+            "window": window,
+            "optimal_expected_steps": ex.optimal_steps,
+            "summary": [asdict(s) for s in ex.summary()],
+            "claims": [asdict(c) for c in ex.claims()],
+        }
+        (tmp / "claims.json").write_text(json.dumps(data, indent=2) + "\n")
     print(table)
-    for path in written:
-        print(f"wrote {path}")
+    for name in OUTPUTS:
+        print(f"wrote {args.out / name}")
     return 0
 
 
@@ -93,7 +129,7 @@ def write_figures(ex, out: Path) -> list[Path]:
         if legend is not None:
             legend.remove()
     fig.suptitle("Figure 2: final greedy paths of every run (black: DP-optimal)")
-    paths.append(out / "fig2_paths.png")
+    paths.append(out / FIGURES[0])
     fig.savefig(paths[-1], dpi=110)
 
     fig = Figure(figsize=(12, 4.5), layout="constrained")
@@ -104,7 +140,7 @@ def write_figures(ex, out: Path) -> list[Path]:
     plotting.plot_learning_curves(curves, ax=ax2, last=ex.last, optimal=ex.optimal_steps)
     ax2.set_title(f"(b) the last {ex.last} episodes")
     fig.suptitle("Figure 3: steps per episode, mean and band over runs (dashed: DP-optimal)")
-    paths.append(out / "fig3_learning_curves.png")
+    paths.append(out / FIGURES[1])
     fig.savefig(paths[-1], dpi=110)
 
     fig = Figure(figsize=(5.2 * len(names), 5.6), layout="constrained")
@@ -115,9 +151,9 @@ def write_figures(ex, out: Path) -> list[Path]:
         )
         ax.set_title(f"({chr(97 + i)}) {LABELS.get(name, name)}\n{ax.get_title()}")
     fig.suptitle("Figure 4: final greedy policy of run 0 (red: not optimal by value iteration)")
-    paths.append(out / "fig4_policies.png")
+    paths.append(out / FIGURES[2])
     fig.savefig(paths[-1], dpi=110)
     return paths
 
 
-__all__ = ["LAST", "add_arguments", "run", "write_figures"]
+__all__ = ["LAST", "OUTPUTS", "add_arguments", "claims_window", "run", "write_figures"]

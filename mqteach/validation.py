@@ -32,6 +32,18 @@ def _is_int(value) -> bool:
     return isinstance(value, numbers.Integral) and not isinstance(value, bool | np.bool_)
 
 
+def describe_range(low=-math.inf, high=math.inf, *, low_open=False, high_open=False) -> str:
+    """The words for what :func:`check_real` allows: ``"a finite number in [0, 5]"``."""
+    if low == -math.inf and high == math.inf:
+        return "a finite number"
+    if high == math.inf:
+        return f"a finite number {'>' if low_open else '>='} {low:g}"
+    if low == -math.inf:
+        return f"a finite number {'<' if high_open else '<='} {high:g}"
+    left, right = "(" if low_open else "[", ")" if high_open else "]"
+    return f"a finite number in {left}{low:g}, {high:g}{right}"
+
+
 def check_real(
     name: str,
     value,
@@ -43,12 +55,7 @@ def check_real(
 ) -> float:
     """A finite real number in the interval from ``low`` to ``high`` (closed unless
     ``low_open``/``high_open``). NaN and the infinities are always refused."""
-    left, right = "(" if low_open else "[", ")" if high_open else "]"
-    allowed = f"a finite number in {left}{low:g}, {high:g}{right}"
-    if low == -math.inf and high == math.inf:
-        allowed = "a finite number"
-    elif high == math.inf:
-        allowed = f"a finite number {'>' if low_open else '>='} {low:g}"
+    allowed = describe_range(low, high, low_open=low_open, high_open=high_open)
     if not _is_real(value):
         raise TypeError(f"{name} must be {allowed}, got {short_repr(value)}")
     value = float(value)
@@ -142,5 +149,6 @@ __all__ = [
     "check_real",
     "check_seed",
     "check_weights",
+    "describe_range",
     "short_repr",
 ]

@@ -49,7 +49,7 @@ import numpy as np
 from ..actions import move_length
 from ..drift import land
 from ..gridworld import GridWorld
-from ..validation import check_weights
+from ..validation import check_real, check_weights
 from .plan import Plan, grid_path_cost, unsolved
 
 SQRT2_MINUS_1 = math.sqrt(2.0) - 1.0
@@ -92,8 +92,7 @@ def astar(
     w = check_weights(weights, 2)
     start = grid.start if start is None else grid.check_cell("start", start)
     goal = grid.goal if goal is None else grid.check_cell("goal", goal)
-    if not (isinstance(cell_size, int | float) and cell_size > 0):
-        raise ValueError(f"cell_size must be a number > 0, got {cell_size!r}")
+    cell_size = check_real("cell_size", cell_size, 0.0, low_open=True)
     w_path, w_safety = float(w[0]), float(w[1])
     penalty = grid.penalty
     n_actions = grid.n_actions

@@ -172,10 +172,13 @@ def plan_ompl(
             "grid_or_world must be a GridWorld or a ContinuousWorld, got "
             f"{type(grid_or_world).__name__}"
         )
-    if planner not in PLANNERS:
-        raise ValueError(f"planner must be one of {PLANNERS}, got {planner!r}")
-    if objective not in OBJECTIVES:
-        raise ValueError(f"objective must be one of {OBJECTIVES}, got {objective!r}")
+    if not isinstance(planner, str) or planner not in PLANNERS:
+        raise ValueError(f"planner must be one of {PLANNERS}, got {short_repr(planner)}")
+    for flag, value in (("simplify", simplify), ("isolate", isolate), ("verbose", verbose)):
+        if not (isinstance(value, bool) or (flag == "simplify" and value is None)):
+            raise TypeError(f"{flag} must be True or False, got {short_repr(value)}")
+    if not isinstance(objective, str) or objective not in OBJECTIVES:
+        raise ValueError(f"objective must be one of {OBJECTIVES}, got {short_repr(objective)}")
     if objective == "weighted":
         w = check_weights((0.5, 0.5) if weights is None else weights, 2)
     elif weights is not None:

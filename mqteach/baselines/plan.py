@@ -96,7 +96,9 @@ class Plan:
         return float(self.cost @ self.weights)
 
     def __repr__(self) -> str:
-        status = "solved" if self.solved else f"not solved: {self.reason}"
+        # One line, short enough for a notebook cell (the whole reason is plan.reason).
+        reason = self.reason if len(self.reason) <= 60 else self.reason[:57] + "..."
+        status = "solved" if self.solved else f"not solved: {reason}"
         cost = np.array2string(np.asarray(self.cost), precision=3)
         return (
             f"Plan({self.planner}, {status}, {len(self.waypoints)} waypoints, cost={cost}, "

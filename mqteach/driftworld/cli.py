@@ -7,6 +7,10 @@ Example::
 For each strength, every controller (static plan followers, replanning A*, learned
 policies trained for that current) runs the same seeded episodes; the table has one
 line per (strength, controller): success rate and means over episodes.
+
+Every argument is checked before anything runs (ranges: :data:`MAX_STRENGTH`,
+:data:`MAX_TIME_LIMIT`; weights >= 0, not both zero; the output files' folders must
+exist and be writable), and each output file is written atomically.
 """
 
 from __future__ import annotations
@@ -16,54 +20,42 @@ import csv
 import importlib.util
 import sys
 
+from .. import argtypes
+from ..outputs import atomic_file
+from ..validation import check_weights
 from .currents import CURRENTS
 from .evaluate import SUMMARY
 from .lineup import DEFAULT_LINEUP, LEARNED, STATIC
 from .robot import Robot
-from .simulate import TIME_LIMIT
+from .simulate import DT, TIME_LIMIT
 
 TOP_SPEED = Robot().top_speed  # m/s, of the default robot every controller drives
+# Beyond five times the robot's top speed every controller is only carried along; the
+# grid's drift would be several cells per move (and the map is 20 cells across).
+MAX_STRENGTH = 5.0 * TOP_SPEED
+MAX_TIME_LIMIT = 3600.0  # s: an hour of simulated time, 72,000 steps of DT
+FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
 
 COLUMNS = ("strength", "controller", *SUMMARY)
-
-
-def _strength(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"--strength must be a number (m/s), got {text!r}"
-        ) from None
-    if not value >= 0:
-        raise argparse.ArgumentTypeError(
-            f"--strength must be >= 0 (the current's peak speed in m/s), got {text}"
-        )
-    return value
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text}")
-    return value
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--current", choices=CURRENTS, default="double-gyre", help="current field")
     parser.add_argument(
         "--strength",
-        type=_strength,
+        type=argtypes.real(0.0, MAX_STRENGTH, unit="m/s"),
         nargs="+",
         default=[0.5],
         metavar="S",
-        help=f"peak current speed(s) in m/s (the robot's top speed is {TOP_SPEED:g} m/s); "
-        "several make a sweep",
+        help=f"peak current speed(s) in m/s, 0 to {MAX_STRENGTH:g} (the robot's top speed is "
+        f"{TOP_SPEED:g} m/s); several make a sweep",
     )
     parser.add_argument(
-        "--seeds", type=_positive_int, default=20, metavar="N", help="episodes per controller"
+        "--seeds",
+        type=argtypes.positive_int,
+        default=20,
+        metavar="N",
+        help="episodes per controller (seeds 0..N-1)",
     )
     parser.add_argument(
         "--controllers",
@@ -75,23 +67,63 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         f"(default: {' '.join(DEFAULT_LINEUP)})",
     )
     parser.add_argument(
-        "--weights", type=float, nargs=2, default=(0.5, 0.5), metavar=("W_PATH", "W_SAFETY")
+        "--weights",
+        type=argtypes.nonnegative_real,
+        nargs=2,
+        default=(0.5, 0.5),
+        metavar=("W_PATH", "W_SAFETY"),
+        help="objective weights, >= 0 and not both zero (normalised; default 0.5 0.5)",
     )
     parser.add_argument(
-        "--episodes", type=_positive_int, default=1000, help="training episodes of learned policies"
+        "--episodes",
+        type=argtypes.positive_int,
+        default=1000,
+        help="training episodes of learned policies",
     )
-    parser.add_argument("--time-limit", type=float, default=TIME_LIMIT, help="seconds per episode")
-    parser.add_argument("--csv", metavar="PATH", help="also write one row per episode to PATH")
     parser.add_argument(
-        "--figure", metavar="PATH", help="also save the sweep figure (metrics against strength)"
+        "--time-limit",
+        type=argtypes.real(DT, MAX_TIME_LIMIT, unit="seconds"),
+        default=TIME_LIMIT,
+        help=f"seconds per episode, {DT:g} to {MAX_TIME_LIMIT:g} (default {TIME_LIMIT:g})",
+    )
+    parser.add_argument(
+        "--csv",
+        type=argtypes.output_file(),
+        metavar="PATH",
+        help="also write one row per episode to PATH",
+    )
+    parser.add_argument(
+        "--figure",
+        type=argtypes.output_file(FIGURE_SUFFIXES),
+        metavar="PATH",
+        help="also save the sweep figure (metrics against strength; .png, .pdf or .svg)",
     )
     parser.add_argument(
         "--gif",
+        type=argtypes.output_file((".gif",)),
         metavar="PATH",
         help="also save a side-by-side GIF of the first and last controllers at the "
         "largest strength, seed 0",
     )
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+
+
+def check_arguments(args, parser: argparse.ArgumentParser) -> None:
+    """What no single argument's type can check (called before anything runs)."""
+    try:
+        check_weights(args.weights, 2)
+    except ValueError as exc:
+        parser.error(f"argument --weights: {exc}")
+    args.include = tuple(dict.fromkeys(args.controllers))
+    if "OMPL" in args.include and importlib.util.find_spec("ompl") is None:
+        if args.controllers != list(DEFAULT_LINEUP):
+            parser.error("argument --controllers: OMPL was asked for but is not installed here")
+        # OMPL has wheels only for some platforms: the default lineup goes on without it.
+        print("note: OMPL is not installed here; running without the OMPL plan", file=sys.stderr)
+        args.include = tuple(c for c in args.include if c != "OMPL")
+    outputs = [p.absolute() for p in (args.csv, args.figure, args.gif) if p is not None]
+    if len(set(outputs)) != len(outputs):
+        parser.error("--csv, --figure and --gif must be different files")
 
 
 def run(args) -> int:
@@ -101,21 +133,10 @@ def run(args) -> int:
     from .evaluate import format_table, summarise, sweep
     from .lineup import Lineup
 
-    if not args.time_limit > 0:
-        print(
-            f"mqteach drift: --time-limit must be > 0 seconds, got {args.time_limit}",
-            file=sys.stderr,
-        )
-        return 2
+    if not hasattr(args, "include"):
+        check_arguments(args, argparse.ArgumentParser(prog="mqteach drift"))
     world = ContinuousWorld.from_grid(mqteach.maps.wei_ni_2019())
-    include = tuple(dict.fromkeys(args.controllers))
-    if "OMPL" in include and importlib.util.find_spec("ompl") is None:
-        if args.controllers != list(DEFAULT_LINEUP):
-            print("mqteach drift: OMPL was asked for but is not installed here", file=sys.stderr)
-            return 2
-        # OMPL has wheels only for some platforms: the default lineup goes on without it.
-        print("note: OMPL is not installed here; running without the OMPL plan", file=sys.stderr)
-        include = tuple(c for c in include if c != "OMPL")
+    include = args.include
     lineup = Lineup(
         world,
         args.current,
@@ -145,7 +166,8 @@ def run(args) -> int:
             metrics=("success_rate", "collisions", "danger_exposure"),
             title=f"{args.current} current, {args.seeds} seeds per point (robot top speed {TOP_SPEED:g} m/s)",
         )
-        fig.savefig(args.figure, dpi=110)
+        with atomic_file(args.figure) as tmp:
+            fig.savefig(tmp, dpi=110)
     if args.gif:
         from .animate import save_gif, side_by_side
         from .currents import make_current
@@ -157,9 +179,10 @@ def run(args) -> int:
         anim = side_by_side(
             world, water, pair, seed=0, max_frames=90, time_limit=args.time_limit, dpi=60
         )
-        save_gif(anim, args.gif, fps=12)
+        with atomic_file(args.gif) as tmp:
+            save_gif(anim, tmp, fps=12)
     if args.csv:
-        with open(args.csv, "w", newline="") as fh:
+        with atomic_file(args.csv) as tmp, open(tmp, "w", newline="") as fh:
             writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
             writer.writeheader()
             writer.writerows(rows)

@@ -16,7 +16,7 @@ from collections.abc import Callable, Iterable, Mapping
 
 import numpy as np
 
-from ..validation import short_repr
+from ..validation import check_nonnegative, short_repr
 from .currents import make_current
 from .simulate import DT, METRICS, TIME_LIMIT, simulate
 
@@ -27,26 +27,54 @@ SUMMARY = ("n", "success_rate", *(m for m in METRICS if m != "success"))
 
 
 def _seeds(seeds) -> list[int]:
-    if isinstance(seeds, numbers.Integral) and not isinstance(seeds, bool):
+    """A count N (seeds 0..N-1) or the seeds themselves (ints >= 0). A string is
+    neither: ``"123"`` would otherwise run the seeds 1, 2, 3."""
+    if isinstance(seeds, numbers.Integral) and not isinstance(seeds, bool | np.bool_):
         if seeds < 1:
             raise ValueError(f"seeds must be >= 1 (a count) or a list of seeds, got {seeds!r}")
         return list(range(int(seeds)))
-    try:
-        out = [int(s) for s in seeds]
-    except (TypeError, ValueError):
-        raise TypeError(
-            f"seeds must be a count or an iterable of ints, got {short_repr(seeds)}"
-        ) from None
+    allowed = "a count (an int >= 1) or an iterable of seeds (ints >= 0)"
+    if isinstance(seeds, str | bytes) or not isinstance(seeds, Iterable):
+        raise TypeError(f"seeds must be {allowed}, got {short_repr(seeds)}")
+    out = []
+    for s in seeds:
+        if isinstance(s, bool | np.bool_) or not isinstance(s, numbers.Integral):
+            raise TypeError(f"seeds must be {allowed}, got the element {short_repr(s)}")
+        if s < 0:
+            raise ValueError(f"seeds must be {allowed}, got the seed {s!r}")
+        out.append(int(s))
     if not out:
         raise ValueError("seeds must not be empty")
     return out
 
 
+def _strengths(strengths) -> list[float]:
+    allowed = "an iterable of current speeds (finite numbers >= 0, m/s)"
+    if isinstance(strengths, str | bytes) or not isinstance(strengths, Iterable):
+        raise TypeError(f"strengths must be {allowed}, got {short_repr(strengths)}")
+    out = [check_nonnegative("strength", s) for s in strengths]
+    if not out:
+        raise ValueError("strengths must not be empty")
+    return out
+
+
 def _controllers(controllers) -> list:
+    if isinstance(controllers, str | bytes) or not isinstance(controllers, Iterable | Mapping):
+        raise TypeError(
+            f"controllers must be a list or dict of controllers, got {short_repr(controllers)}"
+        )
     items = list(controllers.values()) if isinstance(controllers, Mapping) else list(controllers)
     if not items:
         raise ValueError("controllers must hold at least one controller")
-    labels = [getattr(c, "label", None) for c in items]
+    for c in items:
+        if not isinstance(getattr(c, "label", None), str) or not callable(
+            getattr(c, "thrust", None)
+        ):
+            raise TypeError(
+                "controllers must hold controllers (a str label, reset() and thrust(), as in "
+                f"mqteach.driftworld.controllers), got {short_repr(c)}"
+            )
+    labels = [c.label for c in items]
     if len(set(labels)) != len(labels):
         raise ValueError(f"controllers must have distinct labels, got {labels}")
     return items
@@ -118,7 +146,7 @@ def sweep(
     controllers for each (a learned policy trained for that current), or be fixed."""
     from tqdm.auto import tqdm
 
-    strengths = [float(s) for s in strengths]
+    strengths = _strengths(strengths)
     seed_list = _seeds(seeds)
     rows = []
     with tqdm(total=None, disable=not progress, desc=f"{current} sweep") as bar:

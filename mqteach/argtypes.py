@@ -1,0 +1,149 @@
+"""Argument types of the ``mqteach`` command: every value checked while parsing.
+
+Each function here is an argparse ``type=``: it turns the text into a value or raises
+``argparse.ArgumentTypeError`` with a message that names what is allowed, so a bad
+argument is a usage error (exit status 2, the usage line and the message, no
+traceback) before anything is computed or written. The numeric checks are those of
+:mod:`mqteach.validation`, so the command and the library refuse the same values.
+
+Output paths are checked here too (:func:`output_dir`, :func:`output_file`); writing
+them atomically is :mod:`mqteach.outputs`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+from pathlib import Path
+
+from .validation import check_positive_int, check_real, describe_range
+
+
+def _named(fn, name: str):
+    fn.__name__ = name  # argparse shows it in its fallback messages
+    return fn
+
+
+def integer(minimum: int = 1):
+    """An integer >= ``minimum`` (``"3"``; not ``"3.0"``, ``"1e3"`` or ``""``)."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"must be an integer >= {minimum}, got {text!r}"
+            ) from None
+        try:
+            return check_positive_int("value", value, minimum)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"must be an integer >= {minimum}, got {text}"
+            ) from None
+
+    return _named(parse, f"integer >= {minimum}")
+
+
+positive_int = integer(1)
+seed = integer(0)
+
+
+def real(low: float = -math.inf, high: float = math.inf, *, low_open=False, unit: str = ""):
+    """A finite number in [low, high] (``(low, high]`` with ``low_open``); NaN, inf and
+    text that is not a number are refused."""
+
+    allowed = describe_range(low, high, low_open=low_open) + (f" ({unit})" if unit else "")
+
+    def parse(text: str) -> float:
+        try:
+            return check_real("value", float(text), low, high, low_open=low_open)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be {allowed}, got {text!r}") from None
+
+    return _named(parse, "number")
+
+
+nonnegative_real = real(0.0)
+
+
+def _writable_ancestor(path: Path) -> str | None:
+    """Why ``path`` cannot be created, or None: its nearest existing ancestor must be a
+    directory this process may write into."""
+    anc = path.parent if path.parent != path else path
+    while not anc.exists():
+        if anc.parent == anc:
+            break
+        anc = anc.parent
+    if not anc.is_dir():
+        return f"{str(anc)!r} is a file, not a directory"
+    if not os.access(anc, os.W_OK | os.X_OK):
+        return f"the directory {str(anc)!r} is not writable"
+    return None
+
+
+def output_dir(owned=()):
+    """A directory to write results into: not ``""``, not an existing file, inside a
+    writable directory, and either new, empty, or holding only the names in ``owned``
+    (this command's own earlier results, which a new run replaces as a whole)."""
+    owned = frozenset(owned)
+
+    def parse(text: str) -> Path:
+        if not text.strip():
+            raise argparse.ArgumentTypeError("must be a directory path, got ''")
+        path = Path(text).expanduser()
+        if path.exists() and not path.is_dir():
+            raise argparse.ArgumentTypeError(f"{text!r} is an existing file, not a directory")
+        problem = _writable_ancestor(path.absolute())
+        if problem:
+            raise argparse.ArgumentTypeError(f"cannot write {text!r}: {problem}")
+        if path.is_dir():
+            foreign = sorted(p.name for p in path.iterdir() if p.name not in owned)
+            if foreign:
+                shown = ", ".join(foreign[:3]) + (", ..." if len(foreign) > 3 else "")
+                raise argparse.ArgumentTypeError(
+                    f"{text!r} holds files this command did not write ({shown}); a run "
+                    "replaces its output directory as a whole, so give a new or empty "
+                    "directory, or one of its earlier outputs"
+                )
+        return path
+
+    return _named(parse, "directory")
+
+
+def output_file(suffixes=()):
+    """A file to write: not ``""``, not a directory, in an existing writable directory,
+    with one of ``suffixes`` (any if empty). An existing file is replaced."""
+    suffixes = tuple(s.lower() for s in suffixes)
+
+    def parse(text: str) -> Path:
+        if not text.strip():
+            raise argparse.ArgumentTypeError("must be a file path, got ''")
+        path = Path(text).expanduser()
+        if path.is_dir():
+            raise argparse.ArgumentTypeError(f"{text!r} is a directory, not a file")
+        if suffixes and path.suffix.lower() not in suffixes:
+            raise argparse.ArgumentTypeError(f"{text!r} must end in one of {', '.join(suffixes)}")
+        parent = path.absolute().parent
+        if not parent.is_dir():
+            raise argparse.ArgumentTypeError(
+                f"cannot write {text!r}: the directory {str(parent)!r} does not exist"
+            )
+        if not os.access(parent, os.W_OK | os.X_OK):
+            raise argparse.ArgumentTypeError(
+                f"cannot write {text!r}: the directory {str(parent)!r} is not writable"
+            )
+        return path
+
+    return _named(parse, "file")
+
+
+__all__ = [
+    "integer",
+    "nonnegative_real",
+    "output_dir",
+    "output_file",
+    "positive_int",
+    "real",
+    "seed",
+]
