@@ -173,18 +173,49 @@ def test_grid_goal_is_absorbing():
     assert astar(grid, start=(2, 0), goal=(0, 2)).solved
 
 
-def test_bad_input():
-    grid = mqteach.maps.wei_ni_2019()
-    with pytest.raises(ValueError, match="start"):
-        astar(grid, start=(2, 2))  # an obstacle
-    with pytest.raises(ValueError, match="goal"):
-        astar(grid, goal=(25, 0))
-    with pytest.raises(ValueError, match="weights"):
-        astar(grid, weights=(-1, 1))
+ASTAR_BAD = [
+    ({"start": (2, 2)}, ValueError, r"start \(2, 2\) is on an obstacle"),
+    ({"goal": (25, 0)}, ValueError, "goal .* is outside the 20 x 20 grid"),
+    ({"start": (-1, 0)}, ValueError, "start .* is outside"),
+    ({"start": "ab"}, TypeError, r"start must be a \(row, col\) pair"),
+    ({"start": 3}, TypeError, "start must be a"),
+    ({"goal": (1, 2, 3)}, TypeError, "goal must be a"),
+    ({"weights": (-1, 1)}, ValueError, "weights must be >= 0"),
+    ({"weights": (0, 0)}, ValueError, "weights must not all be zero"),
+    ({"weights": (float("nan"), 1)}, ValueError, "weights must be finite"),
+    ({"weights": (1, 2, 3)}, ValueError, "weights must have length 2"),
+    ({"weights": (True, False)}, TypeError, "weights must be a sequence of 2 real numbers"),
+    ({"weights": "12"}, TypeError, "weights"),
+    ({"weights": None}, TypeError, "weights"),
+    ({"cell_size": 0}, ValueError, "cell_size"),
+    ({"cell_size": -1.0}, ValueError, "cell_size"),
+    ({"cell_size": float("inf")}, ValueError, "cell_size"),
+    ({"cell_size": float("nan")}, ValueError, "cell_size"),
+    ({"cell_size": True}, TypeError, "cell_size"),
+    ({"cell_size": "1"}, TypeError, "cell_size"),
+]
+
+
+@pytest.mark.parametrize(("kwargs", "error", "match"), ASTAR_BAD, ids=repr)
+def test_bad_input(kwargs, error, match):
+    with pytest.raises(error, match=match):
+        astar(mqteach.maps.wei_ni_2019(), **kwargs)
+
+
+@pytest.mark.parametrize("model", [None, "map", 3])
+def test_bad_grid(model):
+    with pytest.raises(TypeError, match="grid must be a mqteach GridWorld"):
+        astar(model)
     with pytest.raises(TypeError, match="GridWorld"):
-        astar(grid.to_mdp())
-    with pytest.raises(ValueError, match="cell_size"):
-        astar(grid, cell_size=0)
+        astar(mqteach.maps.wei_ni_2019().to_mdp())
+
+
+def test_check_cell_is_public():
+    grid = mqteach.maps.wei_ni_2019()
+    assert grid.check_cell("cell", (0, 5)) == (0, 5)
+    assert grid.check_cell("cell", (2, 2), allow_obstacle=True) == (2, 2)
+    with pytest.raises(ValueError, match="where .* is on an obstacle"):
+        grid.check_cell("where", (2, 2))
 
 
 def test_dijkstra_refuses_a_stochastic_mdp():

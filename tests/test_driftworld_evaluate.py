@@ -104,17 +104,69 @@ def test_summaries_are_means_of_the_rows(world, controllers):
     assert arr["energy"].sum() == pytest.approx(sum(r["energy"] for r in rows))
 
 
-def test_bad_evaluation_input(world, controllers):
-    with pytest.raises(ValueError, match="current must be one of"):
-        evaluate(world, controllers, "gulf-stream", 0.5, seeds=1, progress=False)
-    with pytest.raises(ValueError, match="strength must be >= 0"):
-        evaluate(world, controllers, "vortex", -1.0, seeds=1, progress=False)
-    with pytest.raises(ValueError, match="seeds"):
-        evaluate(world, controllers, "vortex", 0.5, seeds=0, progress=False)
+EVALUATE_BAD = [
+    ({"current": "gulf-stream"}, ValueError, "current must be one of"),
+    ({"strength": -1.0}, ValueError, "strength must be"),
+    ({"strength": float("nan")}, ValueError, "strength"),
+    ({"strength": float("inf")}, ValueError, "strength"),
+    ({"strength": "1"}, TypeError, "strength"),
+    ({"seeds": 0}, ValueError, "seeds must be >= 1"),
+    ({"seeds": -3}, ValueError, "seeds must be >= 1"),
+    ({"seeds": "123"}, TypeError, "seeds must be a count"),  # not the seeds 1, 2, 3
+    ({"seeds": b"12"}, TypeError, "seeds must be a count"),
+    ({"seeds": True}, TypeError, "seeds must be a count"),
+    ({"seeds": 2.0}, TypeError, "seeds must be a count"),
+    ({"seeds": [1.5]}, TypeError, "the element 1.5"),
+    ({"seeds": [True]}, TypeError, "the element True"),
+    ({"seeds": ["1"]}, TypeError, "the element '1'"),
+    ({"seeds": [-1]}, ValueError, "the seed -1"),
+    ({"seeds": []}, ValueError, "seeds must not be empty"),
+    ({"controllers": []}, ValueError, "at least one controller"),
+    ({"controllers": "ab"}, TypeError, "controllers must be a list or dict"),
+    ({"controllers": 3}, TypeError, "controllers must be a list or dict"),
+    ({"controllers": [object()]}, TypeError, "controllers must hold controllers"),
+    ({"time_limit": -1.0}, ValueError, "time_limit"),
+    ({"time_limit": float("nan")}, ValueError, "time_limit"),
+    ({"dt": 0.0}, ValueError, "dt must be > 0"),
+]
+
+
+@pytest.mark.parametrize(("kwargs", "error", "match"), EVALUATE_BAD, ids=repr)
+def test_bad_evaluation_input(world, controllers, kwargs, error, match):
+    args = {"controllers": controllers, "current": "vortex", "strength": 0.5, "seeds": 1}
+    args.update(kwargs)
+    with pytest.raises(error, match=match):
+        evaluate(world, progress=False, **args)
+
+
+SWEEP_BAD = [
+    ({"strengths": "123"}, TypeError, "strengths must be an iterable"),
+    ({"strengths": 0.5}, TypeError, "strengths must be an iterable"),
+    ({"strengths": []}, ValueError, "strengths must not be empty"),
+    ({"strengths": [0.5, float("nan")]}, ValueError, "strength must be a finite number"),
+    ({"strengths": [-1]}, ValueError, "strength must be a finite number >= 0"),
+    ({"strengths": [True]}, TypeError, "strength"),
+    ({"seeds": "123"}, TypeError, "seeds must be a count"),
+]
+
+
+@pytest.mark.parametrize(("kwargs", "error", "match"), SWEEP_BAD, ids=repr)
+def test_bad_sweep_input(world, controllers, kwargs, error, match):
+    args = {"strengths": (0.5,), "seeds": 1, **kwargs}
+    with pytest.raises(error, match=match):
+        sweep(world, controllers, "vortex", progress=False, **args)
+
+
+def test_duplicate_labels_and_unknown_lineup_names(world, controllers):
     with pytest.raises(ValueError, match="distinct labels"):
         evaluate(world, [controllers[0], controllers[0]], "vortex", 0.5, seeds=1, progress=False)
     with pytest.raises(ValueError, match="include"):
         Lineup(world, "vortex", include=("A*", "dijkstra"))
+
+
+def test_seeds_given_as_a_list_run_those_seeds(world, controllers):
+    rows = evaluate(world, controllers[:1], "vortex", 0.5, seeds=[3, 7], progress=False)
+    assert [r["seed"] for r in rows] == [3, 7]
 
 
 def test_lineup_trains_for_the_current(world):
@@ -162,11 +214,10 @@ def test_cli_rejects_bad_arguments(capsys):
         ["drift", "--strength", "-0.5"],
         ["drift", "--seeds", "0"],
     ):
-        with pytest.raises(SystemExit) as err:
-            main(argv)
-        assert err.value.code == 2
+        assert main(argv) == 2
     err = capsys.readouterr().err
-    assert "--strength must be >= 0" in err and "invalid choice: 'gyre'" in err
+    assert "--strength: must be a finite number in [0, 5]" in err
+    assert "invalid choice: 'gyre'" in err and "Traceback" not in err
 
 
 def test_same_numbers_in_a_fresh_process(world, controllers):

@@ -5,10 +5,11 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
+from gymnasium.wrappers import TimeLimit
 from test_dp import hand_mdp
 
 from mqteach import DriftGridEnv, maps
-from mqteach.env import ENV_ID
+from mqteach.env import DEFAULT_MAX_STEPS, ENV_ID
 
 
 def test_passes_gymnasium_env_checker():
@@ -114,14 +115,112 @@ def test_pickle_round_trip():
     assert env.step(1)[0] == clone.step(1)[0]
 
 
-def test_bad_input():
-    with pytest.raises(TypeError, match="model must be a GridWorld or an MOMDP"):
-        DriftGridEnv("map")
-    with pytest.raises(ValueError, match="max_episode_steps"):
-        DriftGridEnv(maps.wei_ni_2019(), max_episode_steps=0)
-    with pytest.raises(ValueError, match="render_mode"):
-        DriftGridEnv(maps.wei_ni_2019(), render_mode="human")
-    env = DriftGridEnv(maps.wei_ni_2019())
+def test_gym_make_builds_the_default_map_with_a_time_limit():
+    env = gym.make(ENV_ID)
+    assert env.spec.max_episode_steps == DEFAULT_MAX_STEPS == 1000
+    assert isinstance(env, TimeLimit)
+    base = env.unwrapped
+    assert base.max_episode_steps is None  # the TimeLimit is the one limit
+    grid = maps.wei_ni_2019()
+    np.testing.assert_array_equal(base.grid.obstacles, grid.obstacles)
+    assert base.mdp.n_states == grid.to_mdp().n_states
+    assert DriftGridEnv().mdp.n_states == grid.to_mdp().n_states
+
+
+def up_until_cut(env, limit):
+    """Steps of 'up' at the top border (never terminates) until truncated, at most limit."""
     env.reset(seed=0)
-    with pytest.raises(ValueError, match="action must be an integer in"):
-        env.step(9)
+    for n in range(1, limit + 1):
+        _, _, terminated, truncated, _ = env.step(0)
+        assert not terminated
+        if truncated:
+            return n
+    return None
+
+
+def test_the_step_limit_is_gyms_time_limit():
+    assert up_until_cut(gym.make(ENV_ID, max_episode_steps=50), 2000) == 50
+    # no second, inner limit: 1500 steps when asked for 1500
+    assert up_until_cut(gym.make(ENV_ID, max_episode_steps=1500), 2000) == 1500
+    assert up_until_cut(gym.make(ENV_ID), 2000) == 1000
+    assert up_until_cut(TimeLimit(DriftGridEnv(max_episode_steps=None), 30), 2000) == 30
+    # an env built directly keeps its own limit (default 1000), or none
+    assert up_until_cut(DriftGridEnv(), 2000) == 1000
+    assert up_until_cut(DriftGridEnv(max_episode_steps=None), 2000) is None
+
+
+def test_made_env_passes_the_checker():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        warnings.filterwarnings(
+            "ignore", message=".*reward returned by `step\\(\\)` must be a float"
+        )
+        check_env(gym.make(ENV_ID).unwrapped, skip_render_check=True)
+
+
+def test_numpy_actions_are_actions():
+    env = DriftGridEnv()
+    env.reset(seed=0)
+    for action in (np.int64(1), np.array(1), np.uint8(1), 1):
+        env.reset(seed=0)
+        assert env.step(action)[0] == env.grid.state_of[0, 1]
+
+
+def test_compact_repr():
+    env = DriftGridEnv()
+    assert repr(env) == (
+        "DriftGridEnv(20x20 grid, 8 actions, objectives=('path', 'safety'), max_episode_steps=1000)"
+    )
+    assert len(repr(DriftGridEnv(hand_mdp()))) < 200
+    assert len(repr(gym.make(ENV_ID))) < 200
+
+
+MODEL_CASES = [
+    ({"model": "map"}, TypeError, "model must be a GridWorld or an MOMDP"),
+    ({"model": 3}, TypeError, "model must be a GridWorld or an MOMDP"),
+    ({"max_episode_steps": 0}, ValueError, "max_episode_steps must be an integer >= 1"),
+    ({"max_episode_steps": -1}, ValueError, "max_episode_steps"),
+    ({"max_episode_steps": True}, TypeError, "max_episode_steps"),
+    ({"max_episode_steps": 1.5}, TypeError, "max_episode_steps"),
+    ({"max_episode_steps": "10"}, TypeError, "max_episode_steps"),
+    ({"max_episode_steps": float("inf")}, TypeError, "max_episode_steps"),
+    ({"render_mode": "human"}, ValueError, "render_mode"),
+    ({"render_mode": 1}, ValueError, "render_mode"),
+]
+
+
+@pytest.mark.parametrize(("kwargs", "error", "match"), MODEL_CASES)
+def test_bad_construction(kwargs, error, match):
+    with pytest.raises(error, match=match):
+        DriftGridEnv(**kwargs)
+
+
+ACTION_CASES = [
+    (True, TypeError),
+    (False, TypeError),
+    (np.True_, TypeError),
+    (1.0, TypeError),
+    (np.float64(1), TypeError),
+    ("1", TypeError),
+    (None, TypeError),
+    ([1], TypeError),
+    (np.array([1]), TypeError),
+    (-1, ValueError),
+    (8, ValueError),
+    (np.int64(8), ValueError),
+    (2**70, ValueError),
+]
+
+
+@pytest.mark.parametrize(("action", "error"), ACTION_CASES, ids=repr)
+def test_bad_action(action, error):
+    env = DriftGridEnv()
+    env.reset(seed=0)
+    with pytest.raises(error, match=r"action must be an integer in \[0, 8\)"):
+        env.step(action)
+    assert env.steps == 0 and env.state == env.mdp.start  # nothing happened
+
+
+def test_step_before_reset():
+    with pytest.raises(RuntimeError, match="reset"):
+        DriftGridEnv().step(0)

@@ -260,29 +260,60 @@ def test_plans_pickle():
     np.testing.assert_array_equal(again.waypoints, plan.waypoints)
 
 
+OMPL_BAD = [
+    ({"start": (2.5, 2.5)}, ValueError, "start .* is in collision"),  # the block at rows 2-4
+    ({"goal": (19.9, 19.9)}, ValueError, "goal .* is in collision"),  # the disc crosses the wall
+    ({"start": "ab"}, TypeError, "start must be a metric"),
+    ({"start": (1.0,)}, TypeError, "start must be a metric"),
+    ({"goal": (float("nan"), 1.0)}, ValueError, "goal .* is in collision"),
+    ({"planner": "RRT*"}, ValueError, "planner must be one of"),
+    ({"planner": ["RRTstar"]}, ValueError, "planner must be one of"),
+    ({"planner": None}, ValueError, "planner must be one of"),
+    ({"objective": "safety"}, ValueError, "objective must be one of"),
+    ({"objective": "length", "weights": (1, 0)}, ValueError, "weights are only for"),
+    ({"objective": "weighted", "weights": (-1, 1)}, ValueError, "weights must be >= 0"),
+    ({"objective": "weighted", "weights": (0, 0)}, ValueError, "weights must not all be zero"),
+    ({"objective": "weighted", "weights": (True, False)}, TypeError, "weights"),
+    ({"objective": "weighted", "weights": "ab"}, TypeError, "weights"),
+    ({"planner": "PRMstar", "objective": "weighted"}, ValueError, "PRM\\* deadlocks"),
+    ({"seed": -1}, ValueError, "seed must be an integer in"),
+    ({"seed": 2**40}, ValueError, "seed must be an integer in"),
+    ({"seed": True}, TypeError, "seed"),
+    ({"seed": 1.5}, TypeError, "seed"),
+    ({"seed": "0"}, TypeError, "seed"),
+    ({"iterations": 0}, ValueError, "iterations"),
+    ({"iterations": True}, TypeError, "iterations"),
+    ({"iterations": 10.0}, TypeError, "iterations"),
+    ({"time_limit": 0}, ValueError, "time_limit"),
+    ({"time_limit": -1.0}, ValueError, "time_limit"),
+    ({"time_limit": float("inf")}, ValueError, "time_limit"),
+    ({"time_limit": float("nan")}, ValueError, "time_limit"),
+    ({"time_limit": "1"}, TypeError, "time_limit"),
+    ({"safety_timeout": 0}, ValueError, "safety_timeout"),
+    ({"safety_timeout": float("inf")}, ValueError, "safety_timeout"),
+    ({"robot_radius": -0.1}, ValueError, "robot_radius"),
+    ({"robot_radius": float("nan")}, ValueError, "robot_radius"),
+    ({"margin": True}, TypeError, "margin"),
+    ({"robot_radius": 5.0}, ValueError, "start .* is in collision"),
+    ({"simplify": "no"}, TypeError, "simplify must be True or False"),
+    ({"isolate": 1}, TypeError, "isolate must be True or False"),
+    ({"verbose": None}, TypeError, "verbose must be True or False"),
+]
+
+
 @needs_ompl
-def test_bad_input(world):
+@pytest.mark.parametrize(("kwargs", "error", "match"), OMPL_BAD, ids=repr)
+def test_bad_input(world, kwargs, error, match):
     from mqteach.baselines.ompl_planners import plan_ompl
 
-    with pytest.raises(ValueError, match="start .* is in collision"):
-        plan_ompl(world, start=(2.5, 2.5))  # inside the obstacle block at rows, cols 2-4
-    with pytest.raises(ValueError, match="goal .* is in collision"):
-        plan_ompl(world, goal=(19.9, 19.9))  # the disc crosses the border wall
-    with pytest.raises(ValueError, match="planner must be one of"):
-        plan_ompl(world, planner="RRT*")
-    with pytest.raises(ValueError, match="objective must be one of"):
-        plan_ompl(world, objective="safety")
-    with pytest.raises(ValueError, match="weights are only for objective='weighted'"):
-        plan_ompl(world, objective="length", weights=(1, 0))
-    with pytest.raises(ValueError, match="PRM\\* deadlocks"):
-        plan_ompl(world, planner="PRMstar", objective="weighted")
-    with pytest.raises(ValueError, match="seed"):
-        plan_ompl(world, seed=-1)
-    with pytest.raises(ValueError, match="iterations"):
-        plan_ompl(world, iterations=0)
-    with pytest.raises(ValueError, match="time_limit"):
-        plan_ompl(world, time_limit=0)
-    with pytest.raises(ValueError, match="robot_radius"):
-        plan_ompl(world, robot_radius=-0.1)
+    with pytest.raises(error, match=match):
+        plan_ompl(world, **kwargs)
+
+
+@needs_ompl
+@pytest.mark.parametrize("model", ["map", None, 3])
+def test_bad_world(model):
+    from mqteach.baselines.ompl_planners import plan_ompl
+
     with pytest.raises(TypeError, match="GridWorld or a ContinuousWorld"):
-        plan_ompl(world.grid.to_mdp())
+        plan_ompl(model)

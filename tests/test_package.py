@@ -2,6 +2,9 @@
 
 import subprocess
 import sys
+from pathlib import Path
+
+import pytest
 
 import mqteach
 
@@ -42,3 +45,107 @@ def test_cli_lists_its_commands():
         [sys.executable, "-m", "mqteach.cli", "--help"], capture_output=True, text=True
     )
     assert "reproduce" in out.stdout and "drift" in out.stdout
+
+
+def run_python(code: str, cwd=None) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, cwd=cwd, timeout=120
+    )
+
+
+def test_import_mqteach_does_not_load_the_planners():
+    out = run_python("import sys, mqteach; print('mqteach.baselines' in sys.modules)")
+    assert out.stdout.strip() == "False", out.stderr
+
+
+def test_python_dash_m_mqteach_is_the_command():
+    out = subprocess.run([sys.executable, "-m", "mqteach"], capture_output=True, text=True)
+    assert out.returncode == 2 and out.stderr.startswith("usage: mqteach")
+    assert "Traceback" not in out.stderr
+
+
+def test_the_planners_live_in_one_namespace_without_a_cycle():
+    # mqteach.baselines reads the model and mqteach.validation, nothing above it.
+    import ast
+
+    root = Path(mqteach.__file__).parent
+    for path in (root / "baselines").glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level == 2:
+                assert node.module.split(".")[0] not in {"driftworld", "learner", "experiment"}, (
+                    f"{path.name} imports mqteach.{node.module}"
+                )
+            if isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                assert not node.module.startswith(("mqteach", "baselines")), (
+                    f"{path.name}: import relatively inside the package, not {node.module}"
+                )
+    from mqteach.baselines import Plan, astar, dijkstra
+
+    assert callable(astar) and callable(dijkstra) and Plan.__module__ == "mqteach.baselines.plan"
+
+
+def test_the_old_top_level_baselines_is_a_deprecated_alias_from_a_checkout():
+    code = (
+        "import warnings\n"
+        "with warnings.catch_warnings(record=True) as w:\n"
+        "    warnings.simplefilter('always')\n"
+        "    import baselines\n"
+        "    from baselines.astar import astar\n"
+        "    import baselines.plan\n"
+        "import mqteach.baselines, mqteach.baselines.plan\n"
+        "assert astar is mqteach.baselines.astar\n"
+        "assert baselines.plan is mqteach.baselines.plan\n"
+        "assert baselines.plan.__spec__.name == 'mqteach.baselines.plan'\n"
+        "print(sum(issubclass(x.category, DeprecationWarning) for x in w))\n"
+    )
+    out = run_python(code, cwd=Path(__file__).parents[1])
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "1"
+
+
+def test_registered_for_gym_make_after_import_mqteach_or_with_the_module_prefix():
+    for code in (
+        "import gymnasium as gym, mqteach\ne = gym.make('mqteach/DriftGrid-v0')",
+        "import gymnasium as gym\ne = gym.make('mqteach:mqteach/DriftGrid-v0')",
+        "import mqteach.env, gymnasium as gym\ne = gym.make('mqteach/DriftGrid-v0')",
+    ):
+        out = run_python(code + "\nprint(e.spec.max_episode_steps, type(e).__name__)")
+        assert out.returncode == 0, out.stderr
+        assert out.stdout.split() == ["1000", "TimeLimit"]
+
+
+def _built_wheel(tmp_path) -> Path:
+    """Build the wheel as `pip wheel --no-deps --no-build-isolation` would; a setuptools
+    older than the 77 pyproject.toml needs (SPDX license) builds in isolation instead."""
+    import importlib.metadata
+
+    root = Path(__file__).parents[1]
+    major = int(importlib.metadata.version("setuptools").split(".")[0])
+    cmd = [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", str(root)]
+    if major >= 77:
+        cmd.append("--no-build-isolation")
+    out = subprocess.run([*cmd, "-w", str(tmp_path)], capture_output=True, text=True)
+    if out.returncode != 0:
+        pytest.skip(f"could not build the wheel here: {out.stderr.strip()[-300:]}")
+    (wheel,) = tmp_path.glob("mqteach-*.whl")
+    return wheel
+
+
+@pytest.mark.slow
+def test_the_wheel_installs_exactly_one_top_level_package(tmp_path):
+    import zipfile
+
+    wheel = zipfile.ZipFile(_built_wheel(tmp_path))
+    names = wheel.namelist()
+    top = {n.split("/")[0] for n in names}
+    assert top == {"mqteach", "mqteach-0.1.0.dist-info"}
+    assert "mqteach/baselines/astar.py" in names and "mqteach/baselines/_ompl_solve.py" in names
+    root = Path(__file__).parents[1]
+    tracked = subprocess.run(
+        ["git", "ls-files", "mqteach"], cwd=root, capture_output=True, text=True
+    ).stdout.split()
+    missing = sorted(set(tracked) - set(names))
+    assert not missing, f"tracked files left out of the wheel: {missing}"
+    entry_points = wheel.read("mqteach-0.1.0.dist-info/entry_points.txt")
+    assert b"mqteach = mqteach.cli:main" in entry_points
+    assert b"[gymnasium.envs]\nmqteach = mqteach.registration:register_envs" in entry_points

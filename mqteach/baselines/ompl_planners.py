@@ -195,14 +195,12 @@ def plan_ompl(
             "written objective in OMPL 2.0 (its graph lock against the interpreter lock); "
             "use 'RRTstar', 'InformedRRTstar' or 'BITstar' for danger-aware plans"
         )
-    if seed is not None and (
-        isinstance(seed, bool)
-        or not isinstance(seed, numbers.Integral)
-        or not 0 <= seed <= MAX_SEED
-    ):
-        raise ValueError(
-            f"seed must be an integer in [0, {MAX_SEED}] or None, got {short_repr(seed)}"
-        )
+    if seed is not None:
+        seed_ok = isinstance(seed, numbers.Integral) and not isinstance(seed, bool | np.bool_)
+        if not seed_ok or not 0 <= seed <= MAX_SEED:
+            raise (ValueError if seed_ok else TypeError)(
+                f"seed must be an integer in [0, {MAX_SEED}] or None, got {short_repr(seed)}"
+            )
     if iterations is not None and (
         isinstance(iterations, bool) or not isinstance(iterations, numbers.Integral)
     ):
