@@ -118,7 +118,7 @@ def check_weights(weights, n_objectives: int) -> np.ndarray:
         items = None
     if items is None or not all(_is_real(v) for v in items.ravel()):
         raise TypeError(
-            f"weights must be a sequence of {n_objectives} real numbers, got {short_repr(weights)}"
+            f"weights must be a sequence of {n_objectives} numbers, got {short_repr(weights)}"
         )
     w = items.astype(float)
     if w.shape != (n_objectives,):

@@ -184,7 +184,7 @@ ASTAR_BAD = [
     ({"weights": (0, 0)}, ValueError, "weights must not all be zero"),
     ({"weights": (float("nan"), 1)}, ValueError, "weights must be finite"),
     ({"weights": (1, 2, 3)}, ValueError, "weights must have length 2"),
-    ({"weights": (True, False)}, TypeError, "weights must be a sequence of 2 real numbers"),
+    ({"weights": (True, False)}, TypeError, "weights must be a sequence of 2 numbers"),
     ({"weights": "12"}, TypeError, "weights"),
     ({"weights": None}, TypeError, "weights"),
     ({"cell_size": 0}, ValueError, "cell_size"),

@@ -48,7 +48,7 @@ CASES = [
     (check_nonnegative, ("x", False), TypeError, "x must be a real number >= 0"),
     (check_real, ("x", 6, 0, 5), ValueError, r"x must be a finite number in \[0, 5\], got 6.0"),
     (check_real, ("x", 1e308 * 10, 0, 5), ValueError, "got inf"),
-    (check_weights, ([True, False], 2), TypeError, "weights must be a sequence of 2 real"),
+    (check_weights, ([True, False], 2), TypeError, "weights must be a sequence of 2 numbers"),
     (check_weights, ("12", 2), TypeError, "weights must be a sequence"),
     (check_weights, ([1, None], 2), TypeError, "weights must be a sequence"),
     (check_weights, ([1, 2, 3], 2), ValueError, "weights must have length 2"),
