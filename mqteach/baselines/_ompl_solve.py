@@ -75,6 +75,8 @@ def _make_objective(si, problem, field):
 
 def solve(problem: dict) -> dict:
     """Plan one problem (see :func:`mqteach.baselines.ompl_planners.plan_ompl` for the keys)."""
+    # Over 80 lines on purpose: every OMPL object must live in this one frame, so that
+    # none outlives the call (module docstring); splitting it would pass them around.
     ou.setLogLevel(LOG_LEVELS[problem["log_level"]])
     seed = problem["seed"]
     seeded = False

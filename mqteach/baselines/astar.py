@@ -87,6 +87,7 @@ def astar(
     the number of nodes expanded. When no drift-free path exists the plan has
     ``solved=False`` and says so. A start or goal on an obstacle is a ValueError.
     """
+    # Over 80 lines with its docstring: the search reads best as one loop, top to bottom.
     if not isinstance(grid, GridWorld):
         raise TypeError(f"grid must be a mqteach GridWorld, got {type(grid).__name__}")
     w = check_weights(weights, 2)

@@ -163,6 +163,8 @@ def plan_ompl(
     plan with ``solved=False`` and the reason. A start or goal whose disc touches an
     obstacle or the border is a ValueError.
     """
+    # Over 80 lines with its docstring (the reference of every argument); the checks and
+    # the reading of the answer are the helpers below.
     if isinstance(grid_or_world, GridWorld):
         world = ContinuousWorld.from_grid(grid_or_world)
     elif isinstance(grid_or_world, ContinuousWorld):
@@ -177,48 +179,11 @@ def plan_ompl(
     for flag, value in (("simplify", simplify), ("isolate", isolate), ("verbose", verbose)):
         if not (isinstance(value, bool) or (flag == "simplify" and value is None)):
             raise TypeError(f"{flag} must be True or False, got {short_repr(value)}")
-    if not isinstance(objective, str) or objective not in OBJECTIVES:
-        raise ValueError(f"objective must be one of {OBJECTIVES}, got {short_repr(objective)}")
-    if objective == "weighted":
-        w = check_weights((0.5, 0.5) if weights is None else weights, 2)
-    elif weights is not None:
-        raise ValueError(
-            f"weights are only for objective='weighted'; objective={objective!r} fixes "
-            f"them, got weights={short_repr(weights)}"
-        )
-    else:
-        w = np.array([1.0, 0.0]) if objective == "length" else np.array([0.0, 1.0])
-    if planner == "PRMstar" and w[1] > 0:
-        raise ValueError(
-            f"planner='PRMstar' works only with objective='length' (or weights (1, 0)), got "
-            f"objective={objective!r} with weights {w.tolist()}: PRM* deadlocks on a Python-"
-            "written objective in OMPL 2.0 (its graph lock against the interpreter lock); "
-            "use 'RRTstar', 'InformedRRTstar' or 'BITstar' for danger-aware plans"
-        )
-    if seed is not None:
-        seed_ok = isinstance(seed, numbers.Integral) and not isinstance(seed, bool | np.bool_)
-        if not seed_ok or not 0 <= seed <= MAX_SEED:
-            raise (ValueError if seed_ok else TypeError)(
-                f"seed must be an integer in [0, {MAX_SEED}] or None, got {short_repr(seed)}"
-            )
-    if iterations is not None and (
-        isinstance(iterations, bool) or not isinstance(iterations, numbers.Integral)
-    ):
-        raise TypeError(f"iterations must be an integer >= 1 or None, got {short_repr(iterations)}")
-    if iterations is not None and iterations < 1:
-        raise ValueError(f"iterations must be an integer >= 1 or None, got {iterations!r}")
-    if time_limit is not None:
-        time_limit = check_nonnegative("time_limit", time_limit)
-        if time_limit == 0:
-            raise ValueError("time_limit must be > 0 seconds or None, got 0")
-    elif iterations is None:
-        defaults = DEFAULT_ITERATIONS_PYTHON_OBJECTIVE if w[1] > 0 else DEFAULT_ITERATIONS
-        iterations = defaults[planner]
-    safety_timeout = check_nonnegative("safety_timeout", safety_timeout)
-    if safety_timeout == 0 or not math.isfinite(safety_timeout):
-        raise ValueError(
-            f"safety_timeout must be a finite number of seconds > 0, got {safety_timeout!r}"
-        )
+    w = _objective_weights(planner, objective, weights)
+    _check_seed(seed)
+    iterations, time_limit, safety_timeout = _check_budgets(
+        planner, w, iterations, time_limit, safety_timeout
+    )
     R = check_nonnegative("robot_radius", robot_radius) + check_nonnegative("margin", margin)
     start = _check_point(world, "start", world.start if start is None else start, R)
     goal = _check_point(world, "goal", world.goal if goal is None else goal, R)
@@ -256,6 +221,69 @@ def plan_ompl(
             objective=objective,
             weights=w,
         )
+    return _plan_of(answer, world, problem, objective, w)
+
+
+def _objective_weights(planner, objective, weights) -> np.ndarray:
+    """The normalised (w_path, w_safety) an objective optimises (module docstring)."""
+    if not isinstance(objective, str) or objective not in OBJECTIVES:
+        raise ValueError(f"objective must be one of {OBJECTIVES}, got {short_repr(objective)}")
+    if objective == "weighted":
+        w = check_weights((0.5, 0.5) if weights is None else weights, 2)
+    elif weights is not None:
+        raise ValueError(
+            f"weights are only for objective='weighted'; objective={objective!r} fixes "
+            f"them, got weights={short_repr(weights)}"
+        )
+    else:
+        w = np.array([1.0, 0.0]) if objective == "length" else np.array([0.0, 1.0])
+    if planner == "PRMstar" and w[1] > 0:
+        raise ValueError(
+            f"planner='PRMstar' works only with objective='length' (or weights (1, 0)), got "
+            f"objective={objective!r} with weights {w.tolist()}: PRM* deadlocks on a Python-"
+            "written objective in OMPL 2.0 (its graph lock against the interpreter lock); "
+            "use 'RRTstar', 'InformedRRTstar' or 'BITstar' for danger-aware plans"
+        )
+    return w
+
+
+def _check_seed(seed) -> None:
+    if seed is not None:
+        seed_ok = isinstance(seed, numbers.Integral) and not isinstance(seed, bool | np.bool_)
+        if not seed_ok or not 0 <= seed <= MAX_SEED:
+            raise (ValueError if seed_ok else TypeError)(
+                f"seed must be an integer in [0, {MAX_SEED}] or None, got {short_repr(seed)}"
+            )
+
+
+def _check_budgets(planner, w, iterations, time_limit, safety_timeout):
+    """``(iterations, time_limit, safety_timeout)`` checked, with the default budget."""
+    if iterations is not None and (
+        isinstance(iterations, bool) or not isinstance(iterations, numbers.Integral)
+    ):
+        raise TypeError(f"iterations must be an integer >= 1 or None, got {short_repr(iterations)}")
+    if iterations is not None and iterations < 1:
+        raise ValueError(f"iterations must be an integer >= 1 or None, got {iterations!r}")
+    if time_limit is not None:
+        time_limit = check_nonnegative("time_limit", time_limit)
+        if time_limit == 0:
+            raise ValueError("time_limit must be > 0 seconds or None, got 0")
+    elif iterations is None:
+        defaults = DEFAULT_ITERATIONS_PYTHON_OBJECTIVE if w[1] > 0 else DEFAULT_ITERATIONS
+        iterations = defaults[planner]
+    safety_timeout = check_nonnegative("safety_timeout", safety_timeout)
+    if safety_timeout == 0 or not math.isfinite(safety_timeout):
+        raise ValueError(
+            f"safety_timeout must be a finite number of seconds > 0, got {safety_timeout!r}"
+        )
+    return iterations, time_limit, safety_timeout
+
+
+def _plan_of(answer: dict, world, problem: dict, objective: str, w) -> Plan:
+    """The Plan of a solver's answer: solved or not, why, and whether reproducible."""
+    planner, goal = problem["planner"], problem["goal"]
+    iterations, time_limit = problem["iterations"], problem["time_limit"]
+    safety_timeout = problem["safety_timeout"]
     budget = _describe_budget(iterations, time_limit, planner)
     stopped_by = answer["stopped_by"]
     reproducible = answer["seed"] is not None and stopped_by not in ("time", "safety")
