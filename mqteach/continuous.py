@@ -111,6 +111,8 @@ class ContinuousWorld:
 
     def to_cell(self, x: float, y: float) -> tuple[int, int]:
         """The (row, col) containing (x, y), clamped into the grid."""
+        if not (np.isfinite(x) and np.isfinite(y)):
+            raise ValueError(f"(x, y) must be finite metres, got {(x, y)!r}")
         H, W = self.grid.shape
         r = min(max(int(np.floor(y / self.cell_size)), 0), H - 1)
         c = min(max(int(np.floor(x / self.cell_size)), 0), W - 1)
@@ -138,6 +140,8 @@ class ContinuousWorld:
         x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
         field = self._penalty_field
         H, W = field.shape
+        unknown = np.isnan(x) | np.isnan(y)  # NaN in, NaN out (not an index)
+        x, y = np.where(unknown, 0.0, x), np.where(unknown, 0.0, y)
         u = np.clip(x / self.cell_size - 0.5, 0.0, W - 1.0)  # column coordinate of centres
         v = np.clip(y / self.cell_size - 0.5, 0.0, H - 1.0)
         c0 = np.minimum(np.floor(u).astype(int), max(W - 2, 0))
@@ -146,7 +150,7 @@ class ContinuousWorld:
         fu, fv = u - c0, v - r0
         top = field[r0, c0] * (1 - fu) + field[r0, c1] * fu
         bottom = field[r1, c0] * (1 - fu) + field[r1, c1] * fu
-        return top * (1 - fv) + bottom * fv
+        return np.where(unknown, np.nan, top * (1 - fv) + bottom * fv)
 
     @cached_property
     def _penalty_field(self) -> np.ndarray:

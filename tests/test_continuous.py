@@ -45,3 +45,12 @@ def test_coordinates_and_clearance():
     assert world.clearance(5.0, 3.0) == pytest.approx(1.0)  # one metre above it
     with pytest.raises(ValueError, match="cell_size must be > 0"):
         ContinuousWorld.from_grid(grid, 0.0)
+
+
+def test_non_finite_points():
+    world = ContinuousWorld.from_grid(maps.wei_ni_2019())
+    assert np.isnan(world.danger(float("nan"), 1.0))
+    np.testing.assert_array_equal(np.isnan(world.danger([np.nan, 1.5], [1.5, 1.5])), [True, False])
+    for bad in (float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="must be finite"):
+            world.to_cell(bad, 1.0)
