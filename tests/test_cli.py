@@ -12,7 +12,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from mqteach import argtypes, cli, reproduce
+from mqteach import argtypes, cli, outputs, reproduce
 from mqteach.cli import EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, main
 from mqteach.driftworld.cli import MAX_STRENGTH, MAX_TIME_LIMIT
 
@@ -284,3 +284,50 @@ TOKENS = st.sampled_from(
 def test_any_argv_parses_or_is_a_usage_error(argv):
     got = parse(argv)
     assert got in (EXIT_OK, EXIT_USAGE) or hasattr(got, "no_progress")
+
+
+# ---------------------------------------------------------------- atomic outputs
+def test_atomic_file_keeps_the_suffix_and_the_old_file_on_failure(tmp_path):
+    target = tmp_path / "fig.png"
+    target.write_bytes(b"old")
+    with outputs.atomic_file(target) as tmp:
+        assert tmp.suffix == ".png" and tmp.parent == tmp_path
+        tmp.write_bytes(b"new")
+        assert target.read_bytes() == b"old"  # not yet
+    assert target.read_bytes() == b"new"
+    assert oct(target.stat().st_mode & 0o777) == oct(0o666 & ~outputs._umask())
+    with pytest.raises(RuntimeError), outputs.atomic_file(target) as tmp:
+        tmp.write_bytes(b"half")
+        raise RuntimeError("the writer failed")
+    assert target.read_bytes() == b"new" and os.listdir(tmp_path) == ["fig.png"]
+
+
+def test_atomic_dir_swaps_and_restores(tmp_path, monkeypatch):
+    out = tmp_path / "a" / "out"  # parents are made
+    with outputs.atomic_dir(out, ["x.txt"]) as tmp:
+        (tmp / "x.txt").write_text("1")
+    assert (out / "x.txt").read_text() == "1"
+    with outputs.atomic_dir(out, ["x.txt"]) as tmp:
+        (tmp / "x.txt").write_text("2")
+    assert (out / "x.txt").read_text() == "2" and os.listdir(out.parent) == ["out"]
+    # a foreign file that appeared while computing: the new results are not moved there
+    with pytest.raises(FileExistsError, match="did not write"):
+        with outputs.atomic_dir(out, ["x.txt"]) as tmp:
+            (tmp / "x.txt").write_text("3")
+            (out / "theirs.txt").write_text("keep me")
+    assert (out / "x.txt").read_text() == "2" and (out / "theirs.txt").exists()
+    (out / "theirs.txt").unlink()
+    # the second rename fails: the previous results are put back
+    real_rename, calls = os.rename, []
+
+    def flaky(src, dst):
+        calls.append(src)
+        if len(calls) == 2:
+            raise OSError("rename failed")
+        real_rename(src, dst)
+
+    monkeypatch.setattr(outputs.os, "rename", flaky)
+    with pytest.raises(OSError, match="rename failed"):
+        with outputs.atomic_dir(out, ["x.txt"]) as tmp:
+            (tmp / "x.txt").write_text("4")
+    assert (out / "x.txt").read_text() == "2" and os.listdir(out.parent) == ["out"]
