@@ -40,6 +40,15 @@ def test_unsolved_plan_is_empty_with_nan_cost():
     assert "not solved: why" in repr(plan)
 
 
+def test_repr_is_one_short_line_whatever_the_reason():
+    reason = "no path to the goal within 3000 iterations or 2 s; " * 5
+    plan = unsolved("InformedRRTstar", reason, 123.456, 10**9)
+    text = repr(plan)
+    assert "\n" not in text and len(text) < 200 and plan.reason == reason
+    assert "not solved: no path to the goal within 3000 iterations or 2 s; no pat..., 0 w" in text
+    assert len(repr(astar(GRID))) < 200
+
+
 def test_grid_path_cost_sums_move_lengths_and_entered_penalties():
     grid = GridWorld.from_ascii("S.1\n...\n..G", actions=8, danger_radius=0)
     cost = grid_path_cost(grid, [(0, 0), (0, 1), (0, 2), (1, 2), (2, 2)])
