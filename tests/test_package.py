@@ -114,17 +114,36 @@ def test_registered_for_gym_make_after_import_mqteach_or_with_the_module_prefix(
         assert out.stdout.split() == ["1000", "TimeLimit"]
 
 
-def _built_wheel(tmp_path) -> Path:
-    """Build the wheel as `pip wheel --no-deps --no-build-isolation` would; a setuptools
-    older than the 77 pyproject.toml needs (SPDX license) builds in isolation instead."""
-    import importlib.metadata
-
+def _source_files() -> list[str]:
+    """The repository's files as git sees them (tracked, or new and not ignored)."""
     root = Path(__file__).parents[1]
+    listed = subprocess.run(
+        ["git", "ls-files", "--cached", "--others", "--exclude-standard"],
+        cwd=root,
+        capture_output=True,
+        text=True,
+    )
+    if listed.returncode != 0:
+        pytest.skip("not a git checkout")
+    return [f for f in listed.stdout.splitlines() if (root / f).is_file()]
+
+
+def _built_wheel(tmp_path) -> Path:
+    """Build the wheel as `pip wheel --no-deps --no-build-isolation .` would, from a clean
+    copy of the sources (setuptools ships whatever an old build/ folder holds). A
+    setuptools older than the 77 pyproject.toml needs (SPDX license) builds in isolation."""
+    import importlib.metadata
+    import shutil
+
+    root, src = Path(__file__).parents[1], tmp_path / "src"
+    for name in _source_files():
+        (src / name).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(root / name, src / name)
     major = int(importlib.metadata.version("setuptools").split(".")[0])
-    cmd = [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", str(root)]
+    cmd = [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", str(src)]
     if major >= 77:
         cmd.append("--no-build-isolation")
-    out = subprocess.run([*cmd, "-w", str(tmp_path)], capture_output=True, text=True)
+    out = subprocess.run([*cmd, "-w", str(tmp_path)], capture_output=True, text=True, cwd=tmp_path)
     if out.returncode != 0:
         pytest.skip(f"could not build the wheel here: {out.stderr.strip()[-300:]}")
     (wheel,) = tmp_path.glob("mqteach-*.whl")
@@ -140,12 +159,9 @@ def test_the_wheel_installs_exactly_one_top_level_package(tmp_path):
     top = {n.split("/")[0] for n in names}
     assert top == {"mqteach", "mqteach-0.1.0.dist-info"}
     assert "mqteach/baselines/astar.py" in names and "mqteach/baselines/_ompl_solve.py" in names
-    root = Path(__file__).parents[1]
-    tracked = subprocess.run(
-        ["git", "ls-files", "mqteach"], cwd=root, capture_output=True, text=True
-    ).stdout.split()
-    missing = sorted(set(tracked) - set(names))
-    assert not missing, f"tracked files left out of the wheel: {missing}"
+    shipped = {f for f in _source_files() if f.startswith("mqteach/")}
+    missing = sorted(shipped - set(names))
+    assert not missing, f"files under mqteach/ left out of the wheel: {missing}"
     entry_points = wheel.read("mqteach-0.1.0.dist-info/entry_points.txt")
     assert b"mqteach = mqteach.cli:main" in entry_points
     assert b"[gymnasium.envs]\nmqteach = mqteach.registration:register_envs" in entry_points
