@@ -1,0 +1,110 @@
+"""The in-notebook checker gives Otter's own verdicts, points and messages (no kernel)."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from mqteach.grading import Notebook, grading_mode
+
+otter_ok = pytest.importorskip("otter.test_files.ok_test")
+
+PASS = ">>> assert double(2) == 4, 'double(2) should be 4'\n"
+FAIL = ">>> assert double(3) == 6, 'hint: multiply by two'\n"
+WANT = ">>> double(5)\n10\n"
+RAISE = ">>> import numpy as np\n>>> float(np.asarray(double('x'), dtype=float))\n"
+
+SPECS = {
+    "q1": {"name": "q1", "points": 3, "cases": [PASS, FAIL, WANT]},
+    "q2": {"name": "q2", "points": [1, 2], "cases": [PASS, RAISE]},
+    "q3": {"name": "q3", "points": 4, "cases": [PASS, FAIL], "all_or_nothing": True},
+    "q4": {"name": "q4", "cases": [WANT]},
+    "q5": {"name": "q5", "points": 2, "cases": [PASS, {"code": FAIL, "points": 1.5}]},
+}
+
+
+def _ok_spec(s):
+    cases = [c if isinstance(c, dict) else {"code": c} for c in s["cases"]]
+    cases = [{"hidden": False, "locked": False, **c} for c in cases]
+    spec = {k: v for k, v in s.items() if k != "cases"}
+    suite = {"cases": cases, "scored": True, "setup": "", "teardown": "", "type": "doctest"}
+    return {**spec, "suites": [suite]}
+
+
+@pytest.fixture
+def student_nb(tmp_path):
+    meta = {"OK_FORMAT": True, "assignment_name": "x", "tests": {}}
+    meta["tests"] = {q: _ok_spec(s) for q, s in SPECS.items()}
+    nb = {"cells": [], "metadata": {"otter": meta}, "nbformat": 4, "nbformat_minor": 5}
+    path = tmp_path / "90_x.ipynb"
+    path.write_text(json.dumps(nb))
+    return path
+
+
+def _doubles():
+    def right(x):
+        return 2 * x
+
+    def off_by_one(x):
+        return 2 * x + (x == 3)
+
+    def wrong(x):
+        return x * 3
+
+    def broken(x):
+        raise RuntimeError("boom")
+
+    return [right, off_by_one, wrong, broken]
+
+
+@pytest.mark.parametrize("question", sorted(SPECS))
+@pytest.mark.parametrize("double", _doubles(), ids=lambda f: f.__name__)
+def test_same_verdict_as_otter(student_nb, question, double):
+    env = {"double": double}
+    ours = Notebook(student_nb).check(question, dict(env))
+    theirs = otter_ok.OKTestFile.from_spec(_ok_spec(SPECS[question]), path=str(student_nb))
+    theirs.run(dict(env))
+    assert [c.passed for c in ours.cases] == [r.passed for r in theirs.test_case_results]
+    assert (ours.score, ours.possible) == (theirs.score, theirs.possible)
+    assert ours.passed == theirs.passed_all
+    assert ours.summary() == theirs.summary()
+
+
+def test_failure_shows_the_tests_hint_not_a_crash(student_nb):
+    res = Notebook(student_nb).check("q1", {"double": lambda x: 2 * x + (x == 3)})
+    assert not res.passed and "hint: multiply by two" in repr(res)
+    assert [c.passed for c in res.cases] == [True, False, True]
+    assert res.score == pytest.approx(2.0)  # 2 of the 3 cases, 1 point each
+
+
+def test_caller_globals_are_used(student_nb):
+    grader = Notebook(student_nb)
+
+    def double(x):  # noqa: F841 - a local: not seen, the module's globals are
+        return 2 * x
+
+    globals()["double"] = lambda x: 2 * x
+    try:
+        assert grader.check("q4").passed
+    finally:
+        del globals()["double"]
+
+
+def test_unknown_question_names_the_allowed_ones(student_nb):
+    with pytest.raises(ValueError, match=r"question must be one of \['q1'"):
+        Notebook(student_nb).check("q9", {})
+
+
+def test_missing_notebook_is_a_message(tmp_path):
+    res = Notebook(tmp_path / "renamed.ipynb").check("q1", {})
+    assert not res.passed and "keep this notebook's file name" in repr(res)
+
+
+def test_grading_mode_runs_nothing(student_nb, monkeypatch):
+    from otter.check.notebook import Notebook as OtterNotebook
+
+    monkeypatch.setattr(OtterNotebook, "_grading_mode", True)
+    assert grading_mode()
+    res = Notebook(student_nb).check("q1", {"double": lambda x: 2 * x})
+    assert res.cases == [] and res.score == 0 and "autograder" in repr(res)
