@@ -5,7 +5,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: lab test lint notebooks-strip paper bench clean
+.PHONY: lab test lint notebooks-strip paper bench docs clean
 
 $(STAMP): pyproject.toml
 	@$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 10), "mqteach needs Python >= 3.10, found " + sys.version.split()[0]'
@@ -31,6 +31,10 @@ paper: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python -m benchmarks
+
+# The static site: every notebook executed (a cell error or a warning fails it), in build/site.
+docs: $(STAMP)
+	$(BIN)/python docs/build_site.py --out build/site
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis build *.egg-info

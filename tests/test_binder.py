@@ -1,5 +1,7 @@
-"""What Binder builds: a fresh virtual environment from exactly binder/'s files, in
-which every notebook runs top to bottom."""
+"""What Binder builds: a fresh virtual environment from exactly binder/'s files, on top
+of repo2docker's own base environment (its Jupyter packages, as pip constraints), in
+which `pip check` is clean, the compiled learner is cached by postBuild, and every
+notebook runs top to bottom."""
 
 from __future__ import annotations
 
@@ -16,6 +18,22 @@ from _nbrun import execute
 ROOT = Path(__file__).resolve().parents[1]
 BINDER = ROOT / "binder"
 KERNEL = "mqteach-binder-test"
+BASE = BINDER / "repo2docker-base-py3.11.txt"
+# What repo2docker's base environment installs at the top (environment.py-3.11.yml).
+BASE_TOP = ("notebook", "jupyterlab", "jupyter_server", "ipywidgets", "jupyterhub")
+
+
+def base_pins() -> dict[str, str]:
+    pins = {}
+    for line in BASE.read_text().splitlines():
+        if line.strip() and not line.startswith("#"):
+            name, version = line.split("==")
+            pins[_canonical(name)] = version
+    return pins
+
+
+def _canonical(name: str) -> str:
+    return re.sub(r"[-_.]+", "-", name).lower()
 
 
 def _name(requirement: str) -> str:
@@ -38,6 +56,24 @@ def test_binder_pins_every_runtime_dependency():
         assert re.search(r"==\d", line), f"binder pin for {name} is not exact: {line!r}"
     assert (BINDER / "runtime.txt").read_text().startswith("python-3.")
     assert os.access(BINDER / "postBuild", os.X_OK)
+    assert "voila" in pinned, "the Binder demo (Voila) needs voila in binder/requirements.txt"
+
+
+def test_binder_pins_agree_with_repo2docker_base():
+    """A pin that differs from the base environment's version would replace a package
+    repo2docker's own Jupyter depends on (jupyterlab 4.6 breaks its notebook 7.4)."""
+    runtime = (BINDER / "runtime.txt").read_text().strip().removeprefix("python-")
+    assert BASE.name == f"repo2docker-base-py{runtime}.txt", "base list is for another Python"
+    base = base_pins()
+    for line in (BINDER / "requirements.txt").read_text().splitlines():
+        if not line.strip() or line.startswith("#"):
+            continue
+        name, rest = _canonical(_name(line)), line.split("==", 1)[1]
+        version = re.split(r"[;\s]", rest, maxsplit=1)[0]
+        if name in base:
+            assert version == base[name], (
+                f"{name}=={version} but repo2docker's base has {base[name]}"
+            )
 
 
 def binder_python() -> str:
@@ -59,8 +95,15 @@ def binder_env(tmp_path_factory):
     subprocess.run([binder_python(), "-m", "venv", str(venv)], check=True)
     py = venv / "bin" / "python"
     pip = [str(py), "-m", "pip", "install", "--quiet", "--disable-pip-version-check"]
-    subprocess.run(pip + ["-r", str(BINDER / "requirements.txt")], check=True)
+    # Binder's order: repo2docker's base environment first, then requirements.txt on top.
+    base = base_pins()
+    top = [f"{name}=={base[_canonical(name)]}" for name in BASE_TOP]
+    subprocess.run(pip + ["-c", str(BASE), *top], check=True)
+    subprocess.run(pip + ["-c", str(BASE), "-r", str(BINDER / "requirements.txt")], check=True)
+    check = subprocess.run([str(py), "-m", "pip", "check"], capture_output=True, text=True)
+    assert check.returncode == 0, f"pip check in the Binder environment: {check.stdout}"
     env = dict(os.environ, PATH=f"{venv / 'bin'}:{os.environ['PATH']}", VIRTUAL_ENV=str(venv))
+    env.pop("PYTHONPATH", None)
     subprocess.run(["bash", str(BINDER / "postBuild")], cwd=ROOT, env=env, check=True)
     # A kernelspec for the venv's own Python, found through JUPYTER_PATH.
     subprocess.run(
@@ -83,6 +126,16 @@ def test_every_notebook_runs_in_the_binder_environment(binder_env, monkeypatch):
         check=True,
     )
     assert str(ROOT) in probe.stdout
+    # postBuild warmed numba's cache: the first train of a fresh process loads, not compiles.
+    first = subprocess.run(
+        [str(py), "-c", "import mqteach; mqteach.train(mqteach.maps.wei_ni_2019(), episodes=2)"],
+        capture_output=True,
+        text=True,
+        check=True,
+        env=dict(os.environ, NUMBA_DEBUG_CACHE="1"),
+    )
+    log = first.stdout + first.stderr
+    assert "data loaded" in log and "data saved" not in log, log
     notebooks = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
     assert notebooks
     for path in notebooks:

@@ -30,6 +30,11 @@ def grid_or_default(grid):
     return grid
 
 
+STATIC_NOTE = (
+    "A picture of the widget as first drawn: run the notebook on Binder or locally to interact."
+)
+
+
 class LiveWidget:
     """What every mqteach widget shares: it displays as its ``widget`` box, redraws
     through its ``_debouncer``, and shows numbers that are read after any pending
@@ -51,7 +56,21 @@ class LiveWidget:
             setattr(self, name, area)
 
     def _repr_mimebundle_(self, **kwargs):
-        return self.widget._repr_mimebundle_(**kwargs)
+        """The live widget, plus a picture of its current state for pages that cannot
+        run it (the static site, nbviewer, GitHub): a front end with a widget manager
+        shows the widget, any other shows the PNG and a note."""
+        bundle = dict(self.widget._repr_mimebundle_(**kwargs) or {})
+        plot = getattr(self, "plot", None)
+        if isinstance(plot, FigureImage) and plot.widget.value:
+            import base64
+
+            png = base64.b64encode(bytes(plot.widget.value)).decode("ascii")
+            bundle["image/png"] = png
+            bundle["text/html"] = (
+                f'<img src="data:image/png;base64,{png}" style="max-width:100%" '
+                f'alt="{type(self).__name__}"/><p><em>{STATIC_NOTE}</em></p>'
+            )
+        return bundle
 
     @property
     def update_seconds(self) -> float:

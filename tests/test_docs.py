@@ -1,0 +1,68 @@
+"""The static site (``make docs``): every notebook executed into a page with its figures,
+the README as landing page, widgets as pictures with a note; any cell error fails it."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "docs"))
+import build_site  # noqa: E402
+
+from mqteach.widgets._common import STATIC_NOTE  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def site(tmp_path_factory) -> Path:
+    pytest.importorskip("myst_nb", reason="the docs extra (sphinx, myst-nb, furo) is not installed")
+    tmp = tmp_path_factory.mktemp("site")
+    out = tmp / "html"
+    done = subprocess.run(
+        [
+            sys.executable,
+            str(ROOT / "docs" / "build_site.py"),
+            "--out",
+            str(out),
+            "--src",
+            str(tmp / "src"),
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    return out
+
+
+@pytest.mark.slow
+@pytest.mark.xdist_group("docs")
+def test_every_notebook_has_a_page_with_its_figures(site):
+    pages = build_site.notebooks()
+    assert len(pages) >= 7
+    index = (site / "index.html").read_text()
+    assert "Multi-objective Q-learning" in index
+    for nb in pages:
+        page = site / "notebooks" / f"{nb.stem}.html"
+        assert page.exists(), f"no page for {nb.name}"
+        html = page.read_text()
+        assert f'href="notebooks/{nb.stem}.html"' in index, f"{nb.stem} not linked from the index"
+        if nb.stem == "00_index":
+            continue
+        # Executed: figures are embedded images written by the build.
+        figures = re.findall(
+            r'<img[^>]+src="(?:\.\./)?_images/[^"]+"|<img[^>]+src="data:image/png', html
+        )
+        assert figures, f"{nb.stem}: no executed figure on its page"
+        assert "Traceback" not in html, f"{nb.stem}: a traceback on its page"
+
+
+@pytest.mark.slow
+@pytest.mark.xdist_group("docs")
+def test_widgets_are_pictures_with_a_note(site):
+    for stem in ("03_exploration", "04_weights_and_tradeoffs"):
+        html = (site / "notebooks" / f"{stem}.html").read_text()
+        assert STATIC_NOTE in html, f"{stem}: a widget without its static picture and note"
