@@ -7,6 +7,8 @@ Gymnasium's CliffWalking (UP=0, RIGHT=1, DOWN=2, LEFT=3).
 
 from __future__ import annotations
 
+import numbers
+
 import numpy as np
 
 MOVES_8 = (
@@ -25,9 +27,13 @@ ARROWS_8 = ("↑", "→", "↓", "←", "↗", "↘", "↙", "↖")
 
 def moves(n_actions: int) -> np.ndarray:
     """The (n_actions, 2) array of (drow, dcol) moves for 4- or 8-connected grids."""
+    if isinstance(n_actions, bool) or not isinstance(n_actions, numbers.Integral):
+        raise TypeError(
+            f"actions must be the integer 4 or 8 (4- or 8-connected grid), got {n_actions!r}"
+        )
     if n_actions not in (4, 8):
         raise ValueError(f"actions must be 4 or 8 (4- or 8-connected grid), got {n_actions!r}")
-    return np.array(MOVES_8[:n_actions], dtype=np.int64)
+    return np.array(MOVES_8[: int(n_actions)], dtype=np.int64)
 
 
 def move_length(move) -> float:

@@ -13,6 +13,12 @@ the values it returns are those of one policy, computed by a linear solve:
 
 gamma = 1 is allowed only where it is well defined: every policy must end (for
 value iteration), or the policy evaluated must end (for policy evaluation).
+
+Everything runs on the sparse outcomes (:class:`mqteach.momdp.Outcomes`), never on a
+dense (S, A, S) array: a sweep gathers the K next values of every (s, a), and the
+linear solve is sparse (scipy.sparse.linalg) above ``DENSE_SOLVE_MAX`` live states.
+Below it a dense LAPACK solve is faster and needs no scipy import; both solve the
+same system.
 """
 
 from __future__ import annotations
@@ -21,12 +27,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._checks import _show, check_gamma, check_positive_int, check_weights
+from . import reach
+from ._checks import _show, check_gamma, check_nonnegative, check_positive_int, check_weights
 from .momdp import MOMDP
 from .sof import sof
 
 DEFAULT_GAMMA = 0.95
 TIE_TOL = 1e-9
+DENSE_SOLVE_MAX = 1000  # live states up to which policy evaluation solves densely
 
 
 @dataclass(frozen=True, eq=False)
@@ -43,6 +51,8 @@ class Solution:
         optimal_actions: (S, A) bool, every action whose scalarised Q is within
             ``TIE_TOL`` (relative) of the best: the set a learned action is judged by.
         sweeps: value-iteration sweeps; ``improvements`` policy-iteration steps after.
+        start_distribution: (S,) the model's start, for :meth:`start_value`.
+        objectives: the objectives' names.
     """
 
     weights: np.ndarray
@@ -54,10 +64,42 @@ class Solution:
     optimal_actions: np.ndarray
     sweeps: int
     improvements: int
+    start_distribution: np.ndarray | None = None
+    objectives: tuple[str, ...] | None = None
 
-    def start_value(self, mdp: MOMDP) -> np.ndarray:
-        """(m,) the expected vector return from ``mdp``'s start."""
-        return mdp.start_distribution @ self.V_vector
+    def start_value(self, mdp: MOMDP | None = None) -> np.ndarray:
+        """(m,) the expected vector return from the start (of ``mdp`` if given, else of
+        the model solved)."""
+        start = self.start_distribution if mdp is None else mdp.start_distribution
+        if start is None:
+            raise ValueError("this Solution does not know its start: pass the mdp")
+        return start @ self.V_vector
+
+    def __repr__(self) -> str:
+        w = ", ".join(f"{x:.3g}" for x in self.weights)
+        text = f"Solution(states={len(self.V)}, gamma={self.gamma:g}, weights=({w})"
+        if self.start_distribution is not None:
+            v = self.start_value()
+            text += f", V(start)={float(self.weights @ v):.4g}"
+            if len(v) <= 4:
+                text += " [" + ", ".join(f"{x:.4g}" for x in v) + "]"
+        return text + f", sweeps={self.sweeps})"
+
+    def _repr_html_(self) -> str:
+        names = self.objectives or tuple(f"o{i + 1}" for i in range(len(self.weights)))
+        rows = "".join(
+            f"<tr><td>{n}</td><td>{w:.4g}</td><td>{v:.6g}</td></tr>"
+            for n, w, v in zip(names, self.weights, self._start_or_nan())
+        )
+        return (
+            f"<table><caption>{self!r}</caption><tr><th>objective</th><th>weight</th>"
+            f"<th>V(start)</th></tr>{rows}</table>"
+        )
+
+    def _start_or_nan(self) -> np.ndarray:
+        if self.start_distribution is None:
+            return np.full(len(self.weights), np.nan)
+        return self.start_value()
 
 
 def greedy(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -85,10 +127,16 @@ def value_iteration(
     tol: float = 1e-12,
     max_sweeps: int = 100_000,
 ) -> Solution:
-    """The optimal policy for the scalarised objective ``weights . r``, with exact values."""
+    """The optimal policy for the scalarised objective ``weights . r``, with exact values.
+
+    ``tol``: sweeps stop once no value moves by more than ``tol`` (relative to the
+    largest value, at least 1); the policy then found is polished by policy iteration,
+    so the values returned are exact whatever ``tol`` (a larger one only saves sweeps).
+    """
     _check_mdp(mdp)
     w = check_weights(weights, mdp.n_objectives)
     gamma = check_gamma(gamma)
+    tol = check_nonnegative("tol", tol)
     max_sweeps = check_positive_int("max_sweeps", max_sweeps)
     if gamma == 1.0:
         trapped = improper_states(mdp)
@@ -128,38 +176,80 @@ def value_iteration(
         policy = np.where(stuck, policy, best)
         improvements += 1
     policy = best  # the lowest-numbered optimal action: the documented tie-break
-    return Solution(w, gamma, sof(V_vec, w), V_vec, Q, policy, ties, sweeps, improvements)
+    V = sof(V_vec, w)
+    start = mdp.start_distribution
+    return Solution(
+        w, gamma, V, V_vec, Q, policy, ties, sweeps, improvements, start, mdp.objectives
+    )
 
 
 def policy_evaluation(mdp: MOMDP, policy, gamma: float = DEFAULT_GAMMA) -> np.ndarray:
     """The exact (S, m) vector value of a policy: an (S,) action array or an (S, A)
-    matrix of action probabilities. Terminal states have value 0."""
+    matrix of action probabilities. Terminal states have value 0.
+
+    Solves ``(I - gamma P_pi) V = R_pi`` on the live states, P_pi sparse (K entries
+    per row for a deterministic policy).
+    """
     _check_mdp(mdp)
     gamma = check_gamma(gamma)
     pi = policy_matrix(policy, mdp.n_states, mdp.n_actions)
-    if np.ndim(policy) == 1:  # deterministic: pick rows instead of mixing them
-        rows = np.arange(mdp.n_states), np.asarray(policy)
-        P_pi, R_pi = mdp.P[rows], mdp.R[rows]
-    else:
-        P_pi = np.einsum("sa,sat->st", pi, mdp.P)
-        R_pi = np.einsum("sa,sam->sm", pi, mdp.R)
     live = ~mdp.terminal
     if gamma == 1.0:
-        stuck = ~_reaches_terminal(P_pi, mdp.terminal) & live
+        stuck = ~reach.can_reach(mdp, mdp.terminal, policy=pi) & live
         if stuck.any():
             raise ValueError(
                 "gamma = 1 needs the policy to end from every state, but from state "
                 f"{int(np.flatnonzero(stuck)[0])} it never reaches a terminal state; use gamma < 1"
             )
-    A = np.eye(live.sum()) - gamma * P_pi[np.ix_(live, live)]
+    rows, cols, vals, R_pi = _policy_chain(mdp, policy, pi)
+    # Keep the transitions between live states; entering a terminal state adds 0.
+    index = np.cumsum(live) - 1
+    keep = live[rows] & live[cols]
+    rows, cols, vals = index[rows[keep]], index[cols[keep]], vals[keep]
+    n = int(live.sum())
     V = np.zeros((mdp.n_states, mdp.n_objectives))
-    V[live] = np.linalg.solve(A, R_pi[live])
+    V[live] = _solve(n, rows, cols, vals, gamma, R_pi[live])
     return V
+
+
+def _policy_chain(mdp: MOMDP, policy, pi: np.ndarray):
+    """P_pi as (rows, cols, values) triplets (duplicates to be summed) and R_pi (S, m)."""
+    out = mdp.outcomes
+    S, A, K = out.shape
+    if np.ndim(policy) == 1:  # deterministic: pick rows instead of mixing them
+        s, a = np.arange(S), np.asarray(policy)
+        cols, vals = out.next_state[s, a], out.prob[s, a]
+        R_pi = mdp.R[s, a]
+    else:
+        cols = out.next_state.reshape(S, A * K)
+        vals = (pi[:, :, None] * out.prob).reshape(S, A * K)
+        R_pi = np.einsum("sa,sam->sm", pi, mdp.R)
+    rows = np.broadcast_to(np.arange(S)[:, None], cols.shape)
+    # Column by column (outcome k in order), as np.add.at would sum them.
+    return rows.T.ravel(), cols.T.ravel(), vals.T.ravel(), R_pi
+
+
+def _solve(n: int, rows, cols, vals, gamma: float, rhs: np.ndarray) -> np.ndarray:
+    """x with (I - gamma M) x = rhs, M the (n, n) matrix of the summed triplets vals."""
+    if n <= DENSE_SOLVE_MAX:
+        M = np.zeros((n, n))
+        np.add.at(M, (rows, cols), vals)
+        return np.linalg.solve(np.eye(n) - gamma * M, rhs)
+    from scipy import sparse
+    from scipy.sparse.linalg import splu
+
+    M = sparse.csc_matrix((vals, (rows, cols)), shape=(n, n))
+    return splu((sparse.identity(n, format="csc") - gamma * M).tocsc()).solve(rhs)
 
 
 def policy_matrix(policy, n_states: int, n_actions: int) -> np.ndarray:
     """A policy as an (S, A) matrix of action probabilities, validated."""
     arr = np.asarray(policy)
+    if arr.dtype == bool or arr.dtype.kind not in "iuf":
+        raise TypeError(
+            f"policy must be an (S,) integer action array or an (S, A) probability matrix, "
+            f"got dtype {arr.dtype}: {_show(policy)}"
+        )
     if arr.shape == (n_states,):
         if not np.issubdtype(arr.dtype, np.integer) or arr.min() < 0 or arr.max() >= n_actions:
             raise ValueError(
@@ -184,31 +274,22 @@ def improper_states(mdp: MOMDP) -> np.ndarray:
     """(S,) bool: states from which some policy never reaches a terminal state.
 
     The largest set X of live states such that every state in X has an action
-    whose successors all lie in X (a policy can stay inside X forever).
+    whose successors all lie in X (a policy can stay inside X forever); computed
+    by :func:`mqteach.reach.can_avoid` on the sparse outcomes.
     """
-    support = mdp.P > 0
-    X = ~mdp.terminal
-    while True:
-        # An action keeps the robot in X if it has no successor outside X.
-        stays = ~(support & ~X[None, None, :]).any(axis=2)
-        X_new = X & stays.any(axis=1)
-        if (X_new == X).all():
-            return X
-        X = X_new
+    _check_mdp(mdp)
+    return reach.can_avoid(mdp, mdp.terminal)
 
 
 def _reaches_terminal(P_pi: np.ndarray, terminal: np.ndarray) -> np.ndarray:
-    reach = terminal.copy()
-    support = P_pi > 0
-    while True:
-        new = reach | (support & reach[None, :]).any(axis=1)
-        if (new == reach).all():
-            return reach
-        reach = new
+    """(S,) bool: states from which a dense chain ``P_pi`` (S, S) enters ``terminal``.
+    Kept for callers holding a dense chain; models use :func:`mqteach.reach.can_reach`."""
+    src, dst = np.nonzero(np.asarray(P_pi) > 0)
+    return reach.closure(dst, src, np.asarray(terminal, dtype=bool))
 
 
 def _check_mdp(mdp) -> None:
     if not isinstance(mdp, MOMDP):
         raise TypeError(
-            f"mdp must be an MOMDP (use grid.to_mdp() for a GridWorld), got {type(mdp).__name__}"
+            f"mdp must be an MOMDP (use grid.mdp for a GridWorld), got {type(mdp).__name__}"
         )

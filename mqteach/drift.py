@@ -16,6 +16,8 @@ from functools import cache
 
 import numpy as np
 
+from ._checks import _show
+
 
 @cache
 def swept_offsets(dr: int, dc: int) -> tuple[tuple[int, int], ...]:
@@ -74,3 +76,60 @@ def land_many(cells: np.ndarray, displacements: np.ndarray, obstacles: np.ndarra
             collided[idx] |= obstacles[cells[idx, 0] + i, cells[idx, 1] + j]
     entered = np.where(collided[:, None], cells, target)
     return entered, collided
+
+
+def check_drift(drift, shape) -> np.ndarray:
+    """The (H, W, 2) int64 drift of a map of ``shape`` from None (still water), one
+    (drow, dcol) for all cells, or an (H, W, 2) array of whole cells.
+
+    A drift larger than the map (|drow| > H or |dcol| > W) is refused: it means
+    nothing more than a drift across the whole map, and would overflow int64 first.
+    """
+    H, W = shape
+    if drift is None:
+        return np.zeros((H, W, 2), dtype=np.int64)
+    arr = np.asarray(drift)
+    if arr.dtype == bool or not (np.issubdtype(arr.dtype, np.number) or arr.dtype == object):
+        raise TypeError(f"drift must hold whole numbers of cells, got {_show(drift)}")
+    try:
+        arr = arr.astype(float)
+    except (TypeError, ValueError, OverflowError):
+        raise TypeError(f"drift must hold whole numbers of cells, got {_show(drift)}") from None
+    if arr.shape == (2,):
+        arr = np.broadcast_to(arr, (H, W, 2))
+    if arr.shape != (H, W, 2):
+        raise ValueError(
+            f"drift must have shape ({H}, {W}, 2) (a (drow, dcol) per cell) or (2,), got {arr.shape}"
+        )
+    if not np.all(np.isfinite(arr)):
+        raise ValueError("drift must hold finite numbers")
+    if np.any(arr != np.round(arr)):
+        raise ValueError("drift must hold whole cells (integers); got fractional displacements")
+    too_far = (np.abs(arr[..., 0]) > H) | (np.abs(arr[..., 1]) > W)
+    if too_far.any():
+        r, c = np.argwhere(too_far)[0]
+        raise ValueError(
+            f"drift must not be larger than the {H} x {W} map (|drow| <= {H}, |dcol| <= {W}), "
+            f"got {tuple(arr[r, c].tolist())} in cell {(int(r), int(c))}"
+        )
+    return arr.astype(np.int64)
+
+
+def check_drift_prob(drift_prob, shape) -> np.ndarray:
+    """The (H, W) probability that the current acts, from a number or an (H, W) array."""
+    if isinstance(drift_prob, (bool, np.bool_)) or isinstance(drift_prob, (str, bytes)):
+        raise TypeError(f"drift_prob must be a number or an array, got {_show(drift_prob)}")
+    arr = np.asarray(drift_prob)
+    if arr.dtype == bool or not np.issubdtype(arr.dtype, np.number):
+        raise TypeError(
+            f"drift_prob must be a number or an array of numbers, got {_show(drift_prob)}"
+        )
+    arr = arr.astype(float)
+    if arr.ndim == 0:
+        arr = np.full(shape, float(arr))
+    if arr.shape != tuple(shape):
+        raise ValueError(f"drift_prob must be a scalar or have shape {shape}, got {arr.shape}")
+    ok = (arr >= 0) & (arr <= 1)
+    if not np.all(ok):
+        raise ValueError(f"drift_prob must be in [0, 1], got {float(arr[~ok][0])!r}")
+    return arr.copy()

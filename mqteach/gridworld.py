@@ -10,27 +10,35 @@ Coordinates are (row, col), row 0 at the top. States are the non-obstacle cells,
 numbered in row-major order (``grid.state_of[r, c]``, ``grid.cells[s]``).
 Moves are :mod:`mqteach.actions`; the current is :mod:`mqteach.drift`; rewards are
 :mod:`mqteach.rewards` (objective 0 path, objective 1 safety).
+
+A GridWorld is immutable: its model, :attr:`GridWorld.mdp`, is built once from the
+sparse :attr:`GridWorld.outcomes` (no (S, A, S) array, whatever the map's size) and
+shared by everyone who asks; edits give a new grid (:meth:`GridWorld.replace`,
+:meth:`GridWorld.with_cell`). A third objective (e.g. energy) is added to the model:
+``grid.mdp.with_objective("energy", mqteach.rewards.energy(grid))``.
 """
 
 from __future__ import annotations
 
+import html
+import numbers
 import textwrap
-from collections import deque
 from functools import cached_property
 
 import numpy as np
 
+from . import reach
 from ._checks import _show, check_nonnegative
-from .actions import move_length, moves
-from .drift import land, land_many
+from .actions import moves
+from .drift import check_drift, check_drift_prob, land_many
 from .momdp import MOMDP, Outcomes
-from .rewards import OBJECTIVES, safety_penalty
+from .rewards import OBJECTIVES, move_rewards, safety_penalty
 
 MAP_CHARS = "#SG.123456789"
 
 
 class GridWorld:
-    """A grid MDP with obstacles, unsafe cells, a start, a goal and a current.
+    """A grid MDP with obstacles, unsafe cells, a start, a goal and a current (immutable).
 
     Args:
         obstacles: (H, W) bool.
@@ -73,17 +81,18 @@ class GridWorld:
             raise ValueError(f"danger levels must be in 0..9, got values {np.unique(danger)}")
         if np.any(danger[obstacles] != 0):
             raise ValueError("danger must be 0 on obstacle cells")
-        self.obstacles = obstacles
-        self.danger = danger.astype(np.int64)
-        self.start = self._check_cell("start", start)
-        self.goal = self._check_cell("goal", goal)
+        d = self.__dict__  # set once here; __setattr__ refuses afterwards
+        d["obstacles"] = obstacles
+        d["danger"] = danger.astype(np.int64)
+        d["start"] = self.check_cell("start", start)
+        d["goal"] = self.check_cell("goal", goal)
         if self.start == self.goal:
             raise ValueError(f"start and goal must differ, both are {self.start}")
-        self.moves = moves(actions)
-        self.drift = _check_drift(drift, (H, W))
-        self.drift_prob = _check_drift_prob(drift_prob, (H, W))
-        self.danger_radius = check_nonnegative("danger_radius", danger_radius)
-        self.collision_penalty = check_nonnegative("collision_penalty", collision_penalty)
+        d["moves"] = moves(actions)
+        d["drift"] = check_drift(drift, (H, W))
+        d["drift_prob"] = check_drift_prob(drift_prob, (H, W))
+        d["danger_radius"] = check_nonnegative("danger_radius", danger_radius)
+        d["collision_penalty"] = check_nonnegative("collision_penalty", collision_penalty)
         for arr in (self.obstacles, self.danger, self.moves, self.drift, self.drift_prob):
             arr.setflags(write=False)
         if not self.reachable[self.state_of[self.goal]]:
@@ -91,6 +100,12 @@ class GridWorld:
                 f"the goal {self.goal} cannot be reached from the start {self.start} "
                 "under any sequence of moves and currents"
             )
+
+    def __setattr__(self, key, value):
+        raise AttributeError(
+            f"GridWorld is immutable (cannot set {key!r}); use grid.replace(...) or "
+            "grid.with_cell(...) for a changed copy"
+        )
 
     # ------------------------------------------------------------------ building
     @classmethod
@@ -170,7 +185,7 @@ class GridWorld:
 
     def with_cell(self, cell, kind: str) -> GridWorld:
         """A copy with one cell set to ``kind``: '.', '#', or a danger level '1'-'9'."""
-        r, c = self._check_cell("cell", cell, allow_obstacle=True)
+        r, c = self.check_cell("cell", cell, allow_obstacle=True)
         if kind not in ".#123456789":
             raise ValueError(f"kind must be '.', '#' or a danger level '1'-'9', got {kind!r}")
         if (r, c) in (self.start, self.goal):
@@ -180,17 +195,25 @@ class GridWorld:
         danger[r, c] = int(kind) if kind.isdigit() else 0
         return self.replace(obstacles=obstacles, danger=danger)
 
-    def _check_cell(self, name, cell, allow_obstacle=False) -> tuple[int, int]:
+    def check_cell(self, name: str, cell, allow_obstacle: bool = False) -> tuple[int, int]:
+        """``cell`` as a (row, col) pair of ints inside the grid (and free unless
+        ``allow_obstacle``); a TypeError or ValueError naming ``name`` otherwise."""
         try:
-            r, c = (int(v) for v in cell)
+            r, c = cell
         except (TypeError, ValueError):
             raise TypeError(f"{name} must be a (row, col) pair, got {_show(cell)}") from None
+        for v in (r, c):
+            if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Integral):
+                raise TypeError(f"{name} must be a (row, col) pair of integers, got {_show(cell)}")
+        r, c = int(r), int(c)
         H, W = self.obstacles.shape
         if not (0 <= r < H and 0 <= c < W):
             raise ValueError(f"{name} {(r, c)} is outside the {H} x {W} grid")
         if self.obstacles[r, c] and not allow_obstacle:
             raise ValueError(f"{name} {(r, c)} is on an obstacle; it must be a free cell")
         return (r, c)
+
+    _check_cell = check_cell  # the former private name, for callers not yet switched
 
     # ---------------------------------------------------------------- structure
     @property
@@ -232,37 +255,35 @@ class GridWorld:
     def step_outcomes(
         self, cell, action: int
     ) -> list[tuple[float, tuple[int, int], np.ndarray, bool]]:
-        """The outcomes ``(prob, next_cell, vector_reward, collided)`` of one move.
+        """The outcomes ``(prob, next_cell, vector_reward, collided)`` of one move,
+        read from :attr:`outcomes` (probability > 0 only, in outcome order).
 
         The goal is absorbing: from it every action stays put with zero reward.
         """
-        cell = (int(cell[0]), int(cell[1]))
-        if cell == self.goal:
-            return [(1.0, cell, np.zeros(2), False)]
-        move = self.moves[action]
-        p = float(self.drift_prob[cell])
-        drift = self.drift[cell]
-        branches = [(p, move + drift), (1.0 - p, move)] if drift.any() else [(1.0, move)]
-        merged: dict[tuple, float] = {}
-        for prob, displacement in branches:
-            if prob > 0:
-                key = land(cell, displacement, self.obstacles)
-                merged[key] = merged.get(key, 0.0) + prob
-        out = []
-        for (nxt, collided), prob in merged.items():
-            reward = np.array(
-                [-move_length(move), 0.0 - self.penalty[nxt] - self.collision_penalty * collided]
+        s = int(self.state_of[self.check_cell("cell", cell)])
+        if isinstance(action, bool) or not isinstance(action, numbers.Integral):
+            raise TypeError(f"action must be an integer, got {_show(action)}")
+        if not 0 <= action < self.n_actions:
+            raise ValueError(f"action must be in [0, {self.n_actions}), got {action!r}")
+        out = self.outcomes
+        return [
+            (
+                float(out.prob[s, action, k]),
+                tuple(int(v) for v in self.cells[out.next_state[s, action, k]]),
+                np.array(out.reward[s, action, k]),
+                bool(out.collision[s, action, k]),
             )
-            out.append((prob, nxt, reward, collided))
-        return out
+            for k in range(out.shape[2])
+            if out.prob[s, action, k] > 0
+        ]
 
     @cached_property
     def outcomes(self) -> Outcomes:
         """The whole model in sparse form (see :class:`mqteach.momdp.Outcomes`).
 
-        The same rule as :meth:`step_outcomes`, for all states and actions at once:
-        outcome 0 is "the current acts" (probability drift_prob), outcome 1 "it does
-        not"; where both land alike they are merged into outcome 0.
+        Outcome 0 is "the current acts" (probability drift_prob), outcome 1 "it does
+        not"; where both land alike they are merged into outcome 0, and where the
+        current never acts outcome 1 comes first. Rewards: :func:`mqteach.rewards.move_rewards`.
         """
         S, A = self.n_states, self.n_actions
         cells = np.repeat(self.cells, A, axis=0)  # (S*A, 2), state-major
@@ -270,16 +291,12 @@ class GridWorld:
         drift = self.drift[cells[:, 0], cells[:, 1]]
         p = self.drift_prob[cells[:, 0], cells[:, 1]]
         p = np.where(drift.any(axis=1), p, 0.0)
-        branches = [
-            land_many(cells, move + drift, self.obstacles),
-            land_many(cells, move, self.obstacles),
-        ]
         K = 2 if (p > 0).any() else 1
-        branches = branches[2 - K :]
-        probs = [p, 1.0 - p][2 - K :]
-        ns = np.stack([self.state_of[e[:, 0], e[:, 1]] for e, _ in branches], axis=1)
-        col = np.stack([c for _, c in branches], axis=1)
-        prob = np.stack(probs, axis=1)
+        branches = [(p, move + drift), (1.0 - p, move)][2 - K :]
+        landed = [land_many(cells, disp, self.obstacles) for _, disp in branches]
+        ns = np.stack([self.state_of[e[:, 0], e[:, 1]] for e, _ in landed], axis=1)
+        col = np.stack([c for _, c in landed], axis=1)
+        prob = np.stack([pr for pr, _ in branches], axis=1)
         if K == 2:
             same = (ns[:, 0] == ns[:, 1]) & (col[:, 0] == col[:, 1])
             prob[same, 0] = 1.0
@@ -289,11 +306,9 @@ class GridWorld:
             col[unused] = col[unused][:, ::-1]
             prob[unused] = prob[unused][:, ::-1]
         entered = self.cells[ns]
-        reward = np.empty((S * A, K, len(OBJECTIVES)))
-        reward[..., 0] = -np.hypot(move[:, 0], move[:, 1])[:, None]
-        entered_penalty = self.penalty[entered[..., 0], entered[..., 1]]
-        # 0.0 - x, not -x: a safe move's safety reward is +0.0, not -0.0
-        reward[..., 1] = 0.0 - entered_penalty - self.collision_penalty * col
+        length = np.hypot(move[:, 0], move[:, 1])[:, None]
+        penalty = self.penalty[entered[..., 0], entered[..., 1]]
+        reward = move_rewards(length, penalty, col, self.collision_penalty)
         goal = self.state_of[self.goal]
         shape = (S, A, K)
         ns, prob, col = ns.reshape(shape), prob.reshape(shape), col.reshape(shape)
@@ -303,30 +318,30 @@ class GridWorld:
         return Outcomes(ns, prob, reward, col)
 
     @cached_property
-    def reachable(self) -> np.ndarray:
-        """(S,) bool: the states some sequence of actions reaches from the start."""
-        out = self.outcomes
-        seen = np.zeros(self.n_states, dtype=bool)
-        first = self.state_of[self.start]
-        seen[first] = True
-        queue = deque([first])
-        while queue:
-            s = queue.popleft()
-            for t in np.unique(out.next_state[s][out.prob[s] > 0]):
-                if not seen[t]:
-                    seen[t] = True
-                    queue.append(t)
-        seen.setflags(write=False)
-        return seen
+    def mdp(self) -> MOMDP:
+        """The MOMDP of this grid, built once from :attr:`outcomes` (sparse; its dense
+        ``P`` is a view built only when read, for small maps)."""
+        terminal = np.zeros(self.n_states, dtype=bool)
+        terminal[self.state_of[self.goal]] = True
+        H, W = self.shape
+        return MOMDP.from_outcomes(
+            self.outcomes,
+            terminal,
+            int(self.state_of[self.start]),
+            OBJECTIVES,
+            name=f"{H}x{W} map",
+        )
 
     def to_mdp(self) -> MOMDP:
-        """The explicit MOMDP (dense P and expected R) built from :attr:`outcomes`."""
-        out = self.outcomes
-        P, R = out.dense()
-        S = self.n_states
-        terminal = np.zeros(S, dtype=bool)
-        terminal[self.state_of[self.goal]] = True
-        return MOMDP(P, R, terminal, int(self.state_of[self.start]), OBJECTIVES, outcomes=out)
+        """The MOMDP of this grid: :attr:`mdp` (the same object on every call)."""
+        return self.mdp
+
+    @cached_property
+    def reachable(self) -> np.ndarray:
+        """(S,) bool: the states some sequence of actions reaches from the start."""
+        seen = reach.reachable(self.mdp)
+        seen.setflags(write=False)
+        return seen
 
     # ------------------------------------------------------------------ display
     def render_text(self, state: int | None = None) -> str:
@@ -344,37 +359,7 @@ class GridWorld:
             f"start={self.start}, goal={self.goal}, drift={'yes' if self.drift.any() else 'none'})"
         )
 
-
-def _check_drift(drift, shape) -> np.ndarray:
-    H, W = shape
-    if drift is None:
-        return np.zeros((H, W, 2), dtype=np.int64)
-    arr = np.asarray(drift)
-    if arr.shape == (2,):
-        arr = np.broadcast_to(arr, (H, W, 2))
-    if arr.shape != (H, W, 2):
-        raise ValueError(
-            f"drift must have shape ({H}, {W}, 2) (a (drow, dcol) per cell) or (2,), got {arr.shape}"
-        )
-    if not np.issubdtype(arr.dtype, np.number) or not np.all(np.isfinite(arr)):
-        raise ValueError("drift must hold finite numbers")
-    if np.any(arr != np.round(arr)):
-        raise ValueError("drift must hold whole cells (integers); got fractional displacements")
-    return np.array(arr, dtype=np.int64)
-
-
-def _check_drift_prob(drift_prob, shape) -> np.ndarray:
-    try:
-        arr = np.asarray(drift_prob, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError(
-            f"drift_prob must be a number or an array, got {_show(drift_prob)}"
-        ) from None
-    if arr.ndim == 0:
-        arr = np.full(shape, float(arr))
-    if arr.shape != shape:
-        raise ValueError(f"drift_prob must be a scalar or have shape {shape}, got {arr.shape}")
-    if not np.all((arr >= 0) & (arr <= 1)):
-        bad = arr[~((arr >= 0) & (arr <= 1))][0]
-        raise ValueError(f"drift_prob must be in [0, 1], got {float(bad)!r}")
-    return arr.copy()
+    def _repr_html_(self) -> str:
+        H, W = self.shape
+        text = self.to_ascii() if H * W <= 60 * 60 else "(map too large to show)"
+        return f"<pre title='{html.escape(repr(self))}'>{html.escape(repr(self))}\n{html.escape(text)}</pre>"

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import numbers
+
 import numpy as np
 
-from ._checks import check_positive_int
-from .dp import policy_matrix
+from ._checks import _show, check_positive_int
+from .dp import _check_mdp, policy_matrix
 from .momdp import MOMDP
 
 
@@ -17,16 +19,31 @@ def most_likely_path(mdp: MOMDP, policy, start: int | None = None, max_steps: in
     path loops) or after ``max_steps`` (default: the number of states).
     Returns an int array of states, ``start`` first.
     """
+    _check_mdp(mdp)
     pi = policy_matrix(policy, mdp.n_states, mdp.n_actions)
-    s = int(np.argmax(mdp.start_distribution)) if start is None else int(start)
+    if start is None:
+        s = int(np.argmax(mdp.start_distribution))
+    elif isinstance(start, bool) or not isinstance(start, numbers.Integral):
+        raise TypeError(f"start must be a state index (an integer), got {_show(start)}")
+    else:
+        s = int(start)
     if not 0 <= s < mdp.n_states:
         raise ValueError(f"start must be a state in [0, {mdp.n_states}), got {start!r}")
     limit = mdp.n_states if max_steps is None else check_positive_int("max_steps", max_steps)
+    out = mdp.outcomes
     path, seen = [s], {s}
     while not mdp.terminal[s] and len(path) <= limit:
-        s = int(np.argmax(pi[s] @ mdp.P[s]))
+        s = _most_likely_next(out.next_state[s], pi[s][:, None] * out.prob[s])
         path.append(s)
         if s in seen:
             break
         seen.add(s)
     return np.array(path, dtype=np.int64)
+
+
+def _most_likely_next(next_state: np.ndarray, prob: np.ndarray) -> int:
+    """The next state of largest total probability (lowest index on ties) among the
+    (A, K) outcomes of one state, weighted by the policy."""
+    states, which = np.unique(next_state.ravel(), return_inverse=True)
+    total = np.bincount(which, weights=prob.ravel(), minlength=len(states))
+    return int(states[np.argmax(total)])

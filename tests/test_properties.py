@@ -27,9 +27,10 @@ def worlds(draw):
     text = draw(maps_text())
     actions = draw(st.sampled_from([4, 8]))
     h, w = len(text.splitlines()), len(text.splitlines()[0])
+    # Drifts up to 2 cells, never larger than the map (which GridWorld refuses).
     drift = draw(
         st.lists(st.integers(-2, 2), min_size=h * w * 2, max_size=h * w * 2).map(
-            lambda v: np.array(v).reshape(h, w, 2)
+            lambda v: np.clip(np.array(v).reshape(h, w, 2), -np.array([h, w]), [h, w])
         )
     )
     prob = draw(st.floats(0, 1))
@@ -94,6 +95,28 @@ def test_swept_cells_contain_the_target_and_are_symmetric(dr, dc):
     assert set(swept_offsets(1, 1)) == {(0, 1), (1, 0), (1, 1)}
 
 
+def one_cell_rule(grid, cell, a):
+    """The outcomes of one move written out from the rules (mqteach.drift.land for the
+    landing, the reward formula of mqteach.rewards): the reference for the vectorised
+    model, independent of it."""
+    from mqteach.drift import land
+
+    if tuple(cell) == grid.goal:
+        return {(int(grid.state_of[grid.goal]), False): (1.0, (0.0, 0.0))}
+    move, drift = grid.moves[a], grid.drift[tuple(cell)]
+    p = float(grid.drift_prob[tuple(cell)])
+    branches = [(p, move + drift), (1.0 - p, move)] if drift.any() else [(1.0, move)]
+    ref = {}
+    for prob, disp in branches:
+        if prob > 0:
+            nxt, col = land(cell, disp, grid.obstacles)
+            key = (int(grid.state_of[nxt]), col)
+            safety = 0.0 - grid.penalty[nxt] - grid.collision_penalty * col
+            r = (-float(np.hypot(*move)), safety)
+            ref[key] = (ref.get(key, (0.0, r))[0] + prob, r)
+    return ref
+
+
 @settings(max_examples=60, deadline=None)
 @given(worlds())
 def test_vectorised_outcomes_equal_the_one_cell_rule(world):
@@ -105,10 +128,7 @@ def test_vectorised_outcomes_equal_the_one_cell_rule(world):
     out = grid.outcomes
     for s in range(grid.n_states):
         for a in range(grid.n_actions):
-            ref = {
-                (int(grid.state_of[n]), c): (p, tuple(r))
-                for p, n, r, c in grid.step_outcomes(grid.cells[s], a)
-            }
+            ref = one_cell_rule(grid, grid.cells[s], a)
             got = {
                 (int(out.next_state[s, a, k]), bool(out.collision[s, a, k])): (
                     out.prob[s, a, k],
@@ -121,3 +141,6 @@ def test_vectorised_outcomes_equal_the_one_cell_rule(world):
             for key, (p, r) in ref.items():
                 assert abs(got[key][0] - p) < 1e-12
                 np.testing.assert_allclose(got[key][1], r, atol=1e-12)
+            # step_outcomes reads the same model, in cells
+            listed = grid.step_outcomes(grid.cells[s], a)
+            assert {(int(grid.state_of[n]), c) for _, n, _, c in listed} == set(got)
