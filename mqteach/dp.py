@@ -16,9 +16,9 @@ value iteration), or the policy evaluated must end (for policy evaluation).
 
 Everything runs on the sparse outcomes (:class:`mqteach.momdp.Outcomes`), never on a
 dense (S, A, S) array: a sweep gathers the K next values of every (s, a), and the
-linear solve is sparse (scipy.sparse.linalg) above ``DENSE_SOLVE_MAX`` live states.
-Below it a dense LAPACK solve is faster and needs no scipy import; both solve the
-same system.
+linear solve is sparse (scipy.sparse.linalg's LU, imported on first use). Sparse
+wins at every size here: 1.8 ms against 16 ms for the dense LAPACK solve on the
+default map's 372 states, and seconds against hours on a 200 x 200 map.
 """
 
 from __future__ import annotations
@@ -34,7 +34,6 @@ from .sof import sof
 
 DEFAULT_GAMMA = 0.95
 TIE_TOL = 1e-9
-DENSE_SOLVE_MAX = 1000  # live states up to which policy evaluation solves densely
 
 
 @dataclass(frozen=True, eq=False)
@@ -146,23 +145,20 @@ def value_iteration(
                 f"{int(np.flatnonzero(trapped)[0])} (and {int(trapped.sum()) - 1} others) some "
                 "policy can avoid every terminal state forever; use gamma < 1"
             )
-    out = mdp.outcomes
     rw = sof(mdp.R, w)  # the synthetic objective of each expected reward
     rw[mdp.terminal] = 0.0
-    gp, nxt = gamma * out.prob, out.next_state
+    backup = _Backup(mdp.outcomes, gamma, rw)
     V = np.zeros(mdp.n_states)
     sweeps = 0
     while sweeps < max_sweeps:
         sweeps += 1
-        # Q(s, a) = r_w(s, a) + gamma sum_s' P(s'|s, a) V(s');  V(s) <- max_a Q(s, a)
-        q = rw + np.einsum("sak,sak->sa", gp, V[nxt])
-        V_new = q.max(axis=1)
+        V_new = backup(V).max(axis=0)  # V(s) <- max_a Q(s, a)
         V_new[mdp.terminal] = 0.0
         delta = np.abs(V_new - V).max()
         V = V_new
         if delta <= tol * max(1.0, np.abs(V).max()):
             break
-    policy, _ = greedy(rw + np.einsum("sak,sak->sa", gp, V[nxt]))
+    policy, _ = greedy(backup(V).T)
     improvements = 0
     while True:
         V_vec = policy_evaluation(mdp, policy, gamma)
@@ -175,12 +171,37 @@ def value_iteration(
             break
         policy = np.where(stuck, policy, best)
         improvements += 1
-    policy = best  # the lowest-numbered optimal action: the documented tie-break
+    if (best != policy).any():
+        # The lowest-numbered optimal action (the documented tie-break) differs from the
+        # one evaluated somewhere: equal in scalar value, but the vector value returned
+        # must be that of the policy returned.
+        policy = best
+        V_vec = policy_evaluation(mdp, policy, gamma)
+        Q = q_from_values(mdp, V_vec, gamma)
     V = sof(V_vec, w)
     start = mdp.start_distribution
     return Solution(
         w, gamma, V, V_vec, Q, policy, ties, sweeps, improvements, start, mdp.objectives
     )
+
+
+class _Backup:
+    """The scalar Bellman backup ``Q(s, a) = r_w(s, a) + gamma sum_k p_k V(next_k)`` over
+    the sparse outcomes, laid out (A, S) with one contiguous array per outcome k: the
+    gathers and the max over actions then run on long rows (3x faster than (S, A, K))."""
+
+    def __init__(self, out, gamma: float, rw: np.ndarray):
+        K = out.shape[2]
+        self.next = [np.ascontiguousarray(out.next_state[..., k].T) for k in range(K)]
+        self.gp = [np.ascontiguousarray(gamma * out.prob[..., k].T) for k in range(K)]
+        self.rw = np.ascontiguousarray(rw.T)
+
+    def __call__(self, V: np.ndarray) -> np.ndarray:
+        """(A, S) Q-values of V."""
+        expected = self.gp[0] * V[self.next[0]]
+        for gp, nxt in zip(self.gp[1:], self.next[1:]):
+            expected += gp * V[nxt]
+        return self.rw + expected
 
 
 def policy_evaluation(mdp: MOMDP, policy, gamma: float = DEFAULT_GAMMA) -> np.ndarray:
@@ -231,10 +252,8 @@ def _policy_chain(mdp: MOMDP, policy, pi: np.ndarray):
 
 def _solve(n: int, rows, cols, vals, gamma: float, rhs: np.ndarray) -> np.ndarray:
     """x with (I - gamma M) x = rhs, M the (n, n) matrix of the summed triplets vals."""
-    if n <= DENSE_SOLVE_MAX:
-        M = np.zeros((n, n))
-        np.add.at(M, (rows, cols), vals)
-        return np.linalg.solve(np.eye(n) - gamma * M, rhs)
+    if n == 0:
+        return np.zeros((0,) + rhs.shape[1:])
     from scipy import sparse
     from scipy.sparse.linalg import splu
 

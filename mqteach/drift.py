@@ -70,9 +70,13 @@ def land_many(cells: np.ndarray, displacements: np.ndarray, obstacles: np.ndarra
     target[:, 1] = target[:, 1].clip(0, W - 1)
     rel = target - cells
     collided = np.zeros(len(cells), dtype=bool)
-    for dr, dc in np.unique(rel, axis=0):
-        idx = np.flatnonzero((rel[:, 0] == dr) & (rel[:, 1] == dc))
-        for i, j in swept_offsets(int(dr), int(dc)):
+    # Group the moves by displacement: one integer key per (dr, dc), sorted once.
+    key = (rel[:, 0] + H) * (2 * W + 1) + (rel[:, 1] + W)
+    order = np.argsort(key, kind="stable")
+    keys, first = np.unique(key[order], return_index=True)
+    for k, idx in zip(keys, np.split(order, first[1:])):
+        dr, dc = int(k // (2 * W + 1)) - H, int(k % (2 * W + 1)) - W
+        for i, j in swept_offsets(dr, dc):
             collided[idx] |= obstacles[cells[idx, 0] + i, cells[idx, 1] + j]
     entered = np.where(collided[:, None], cells, target)
     return entered, collided

@@ -162,3 +162,22 @@ def test_most_likely_path_stops_at_loops():
     up = np.zeros(mdp.n_states, dtype=int)
     path = most_likely_path(mdp, up)
     assert list(path) == [mdp.start, mdp.start]  # up at the top border: stays, loop detected
+
+
+@pytest.mark.parametrize("w", [(1, 0), (0, 1), (0.5, 0.5), (0.9, 0.1)])
+def test_the_vector_value_is_that_of_the_policy_returned(w):
+    for mdp in (hand_mdp(), maps.wei_ni_2019().mdp):
+        sol = value_iteration(mdp, w, gamma=0.9)
+        np.testing.assert_allclose(
+            policy_evaluation(mdp, sol.policy, 0.9), sol.V_vector, atol=1e-12
+        )
+        np.testing.assert_allclose(sol.start_value(), sol.start_value(mdp))
+
+
+def test_a_loose_tolerance_still_gives_the_exact_answer():
+    mdp = maps.wei_ni_2019().mdp
+    exact = value_iteration(mdp, (0.5, 0.5))
+    loose = value_iteration(mdp, (0.5, 0.5), tol=1e-3)
+    assert loose.sweeps < exact.sweeps
+    np.testing.assert_allclose(loose.V_vector, exact.V_vector, atol=1e-12)
+    np.testing.assert_array_equal(loose.optimal_actions, exact.optimal_actions)

@@ -142,3 +142,38 @@ def test_with_cell_edits_and_refuses_start():
         g.with_cell(g.start, "#")
     with pytest.raises(ValueError, match="kind must be"):
         g.with_cell((0, 5), "x")
+
+
+def test_step_outcomes_reads_the_model_and_checks_its_arguments():
+    g = maps.wei_ni_2019()
+    s = g.state_of[5, 9]
+    listed = g.step_outcomes((5, 9), 1)
+    out = g.outcomes
+    assert [p for p, _, _, _ in listed] == [p for p in out.prob[s, 1] if p > 0]
+    assert sum(p for p, _, _, _ in listed) == pytest.approx(1.0)
+    with pytest.raises(ValueError, match="on an obstacle"):
+        g.step_outcomes((2, 2), 0)
+    with pytest.raises(ValueError, match=r"action must be in \[0, 8\)"):
+        g.step_outcomes((0, 0), 8)
+    with pytest.raises(TypeError, match="action must be an integer"):
+        g.step_outcomes((0, 0), 1.0)
+
+
+def test_replace_and_with_cell_build_a_new_model():
+    g = maps.wei_ni_2019()
+    h = g.replace(drift_prob=0.0)
+    assert h.mdp is not g.mdp and h.outcomes.shape[2] == 1  # no current: one outcome
+    assert g.outcomes.shape[2] == 2
+    assert g.check_cell("cell", (3, 5)) == (3, 5)
+
+
+def test_safety_penalty_by_offsets_equals_the_cell_by_cell_rule():
+    rng = np.random.default_rng(0)
+    danger = rng.integers(0, 4, size=(9, 11)) * (rng.random((9, 11)) < 0.5)
+    for radius in (0.0, 1.0, 1.5, 2.0, 7.5):
+        rows, cols = np.indices(danger.shape)
+        ref = np.zeros(danger.shape)
+        for r, c in np.argwhere(danger > 0):
+            d = np.hypot(rows - r, cols - c)
+            ref = np.maximum(ref, danger[r, c] * np.clip(1 - d / (radius + 1), 0, None))
+        np.testing.assert_array_equal(safety_penalty(danger, radius), ref)

@@ -2,7 +2,9 @@ import numpy as np
 import pytest
 from test_dp import hand_mdp
 
-from mqteach import MOMDP, maps
+from mqteach import MOMDP, maps, outcomes, policy_evaluation, value_iteration
+from mqteach.momdp import DenseModelTooLarge, Outcomes, as_mdp
+from mqteach.rewards import energy
 
 
 def test_grid_mdp_is_a_valid_model():
@@ -53,3 +55,118 @@ def test_arrays_are_read_only():
     mdp = hand_mdp()
     with pytest.raises(ValueError):
         mdp.P[0, 0, 0] = 1.0
+
+
+def test_from_outcomes_is_the_same_model_as_the_dense_arrays():
+    dense = hand_mdp()
+    sparse = MOMDP.from_outcomes(dense.outcomes, dense.terminal, dense.start, dense.objectives)
+    np.testing.assert_array_equal(sparse.P, dense.P)
+    np.testing.assert_array_equal(sparse.R, dense.R)
+    a = value_iteration(dense, [0.7, 0.3], gamma=0.9)
+    b = value_iteration(sparse, [0.7, 0.3], gamma=0.9)
+    np.testing.assert_array_equal(a.V_vector, b.V_vector)
+
+
+def test_grid_model_is_built_once_and_never_densified():
+    grid = maps.wei_ni_2019()
+    assert grid.mdp is grid.to_mdp() is as_mdp(grid)
+    assert as_mdp(grid.mdp) is grid.mdp
+    assert "P" not in grid.mdp.__dict__  # solving, sampling and paths read the outcomes
+    value_iteration(grid.mdp, [0.5, 0.5])
+    assert "P" not in grid.mdp.__dict__
+    assert grid.mdp.P.shape == (372, 8, 372)  # the view, on request
+    with pytest.raises(TypeError, match="model must be a GridWorld or an MOMDP, got str"):
+        as_mdp("grid")
+
+
+def test_dense_view_refused_above_the_limit_with_the_size(monkeypatch):
+    grid = maps.wei_ni_2019()
+    mdp = MOMDP.from_outcomes(grid.outcomes, grid.mdp.terminal, grid.mdp.start, name="20x20 map")
+    monkeypatch.setattr(outcomes, "DENSE_LIMIT_BYTES", 1_000_000)
+    with pytest.raises(
+        DenseModelTooLarge, match=r"\(372, 8, 372\) array of 8 MiB for the 20x20 map"
+    ):
+        _ = mdp.P
+    with pytest.raises(MemoryError, match="mdp.outcomes"):
+        mdp.outcomes.dense()
+    # the sparse matrix is always available, with the same numbers
+    monkeypatch.setattr(outcomes, "DENSE_LIMIT_BYTES", 256 * 2**20)
+    T = mdp.transition_matrix()
+    np.testing.assert_array_equal(T.toarray().reshape(372, 8, 372), grid.mdp.P)
+
+
+def test_models_are_immutable():
+    mdp = hand_mdp()
+    with pytest.raises(AttributeError, match="immutable"):
+        mdp.terminal = np.zeros(3, bool)
+    with pytest.raises(ValueError):
+        mdp.outcomes.prob[0, 0, 0] = 0.5
+    grid = maps.wei_ni_2019()
+    with pytest.raises(AttributeError, match="replace"):
+        grid.start = (1, 1)
+    with pytest.raises(ValueError):
+        grid.obstacles[0, 0] = True
+
+
+def test_outcomes_of_fewer_than_k_are_padded_and_never_sampled():
+    prob = np.array([[[0.5, 0.5, 0.0]], [[1.0, 0.0, 0.0]]])
+    prob[0, 0, 0] = 0.5 - 1e-12  # sums to 1 - 1e-12: the last real outcome takes the rest
+    out = Outcomes(np.array([[[0, 1, 1]], [[1, 1, 1]]]), prob, np.zeros((2, 1, 3, 1)), prob < 0)
+    np.testing.assert_array_equal(out.cumulative[0, 0], [0.5 - 1e-12, 1.0, 1.0])
+    np.testing.assert_array_equal(out.cumulative[1, 0], [1.0, 1.0, 1.0])
+
+
+def test_outcomes_are_validated_by_the_model():
+    ns = np.array([[[0]], [[2]]])
+    with pytest.raises(ValueError, match=r"next_state must be states in \[0, 2\)"):
+        MOMDP.from_outcomes(
+            Outcomes(ns, np.ones((2, 1, 1)), np.zeros((2, 1, 1, 1)), np.zeros((2, 1, 1))),
+            np.array([False, True]),
+            0,
+        )
+    with pytest.raises(ValueError, match="summing to 1"):
+        MOMDP.from_outcomes(
+            Outcomes(ns * 0, np.full((2, 1, 1), 0.9), np.zeros((2, 1, 1, 1)), np.zeros((2, 1, 1))),
+            np.array([False, True]),
+            0,
+        )
+    with pytest.raises(TypeError, match="next_state must hold integers"):
+        Outcomes(ns * 0.0, np.ones((2, 1, 1)), np.zeros((2, 1, 1, 1)), np.zeros((2, 1, 1)))
+
+
+def test_a_third_objective_on_the_default_map():
+    grid = maps.wei_ni_2019()
+    e = energy(grid)
+    mdp = grid.mdp.with_objective("energy", e)
+    assert mdp.objectives == ("path", "safety", "energy") and mdp.n_objectives == 3
+    np.testing.assert_array_equal(mdp.R[..., :2], grid.mdp.R)
+    # Energy is the commanded length, plus drift_prob x the opposing current:
+    # moving down (south) against the northward current in column 9 costs 1 + 0.3.
+    s = grid.state_of[5, 9]
+    assert e[s, 2] == pytest.approx(-1.3) and e[s, 0] == pytest.approx(-1.0)
+    assert e[grid.state_of[0, 0], 5] == pytest.approx(-np.sqrt(2))  # no current there
+    sol = value_iteration(mdp, [1, 1, 1], gamma=0.95)
+    assert sol.V_vector.shape == (mdp.n_states, 3)
+    np.testing.assert_allclose(policy_evaluation(mdp, sol.policy, 0.95), sol.V_vector, atol=1e-9)
+    # all the weight on energy: the energy value is at least that of any other optimum
+    best_energy = value_iteration(mdp, [0, 0, 1]).start_value()[2]
+    assert best_energy >= sol.start_value()[2] - 1e-9
+    with pytest.raises(ValueError, match=r"reward must have shape \(S, A\)"):
+        grid.mdp.with_objective("x", np.zeros(3))
+
+
+def test_reprs_are_one_short_line():
+    grid = maps.wei_ni_2019()
+    sol = value_iteration(grid.mdp, [0.5, 0.5])
+    for obj in (grid, grid.mdp, grid.outcomes, sol, hand_mdp()):
+        text = repr(obj)
+        assert "\n" not in text and len(text) < 200, text
+    assert repr(grid.mdp) == (
+        "MOMDP('20x20 map', states=372, actions=8, objectives=(path, safety), K=2, "
+        "terminal=1, start=0)"
+    )
+    assert repr(sol).startswith("Solution(states=372, gamma=0.95, weights=(0.5, 0.5), V(start)=")
+    assert f"V(start)={sol.weights @ sol.start_value():.4g}" in repr(sol)
+    assert "<table>" in grid.mdp._repr_html_() and "372" in grid.mdp._repr_html_()
+    assert "safety" in sol._repr_html_()
+    assert grid.to_ascii().splitlines()[0] in grid._repr_html_()
