@@ -101,7 +101,10 @@ def measure(size: int, episodes: int = 1000) -> dict:
     t3 = time.perf_counter()
     res = mqteach.train(mdp, weights=(0.5, 0.5), episodes=episodes, seed=1)
     t4 = time.perf_counter()
+    out = mdp.outcomes
+    arrays = (out.next_state, out.prob, out.reward, out.collision, out.cumulative, mdp.R)
     return {
+        "model_mb": sum(a.nbytes for a in arrays) / 2**20,
         "size": size,
         "states": mdp.n_states,
         "build_s": t1 - t0,
@@ -170,12 +173,14 @@ def main(argv=None) -> int:
     t = time.perf_counter() - t0
     print(row(f"pareto_front 200x200 ({len(front)} points)", t, "s", 60.0))
     print("\npeak memory per map size (fresh process: build + value_iteration + train 1000)")
-    print(f"{'map':>9} {'states':>7} {'build s':>8} {'solve s':>8} {'train s':>8} {'peak MB':>8}")
+    print("(solve s of the first call includes importing scipy.sparse, about 0.2 s)")
+    head = ("map", "states", "model MB", "build s", "solve s", "train s", "peak MB")
+    print("{:>9} {:>7} {:>9} {:>8} {:>8} {:>8} {:>8}".format(*head))
     for size in (20, 50, 100, 200):
         r = big if size == 200 else measure_in_subprocess(size)
         print(
-            f"{size:>4}x{size:<4} {r['states']:>7} {r['build_s']:>8.3f} {r['solve_s']:>8.3f} "
-            f"{r['train_s']:>8.3f} {r['peak_mb']:>8.0f}"
+            f"{size:>4}x{size:<4} {r['states']:>7} {r['model_mb']:>9.1f} {r['build_s']:>8.3f} "
+            f"{r['solve_s']:>8.3f} {r['train_s']:>8.3f} {r['peak_mb']:>8.0f}"
         )
     return 0
 

@@ -145,16 +145,24 @@ class MOMDP:
         """(S, A, m) expected vector rewards (small: S x A x m numbers)."""
         return self.outcomes.expected_reward
 
-    def transition_matrix(self):
-        """P as a scipy.sparse CSR matrix of shape (S * A, S): row ``s * A + a``."""
+    def transition_matrix(self, policy=None):
+        """P as a scipy.sparse CSR matrix, at any size: (S * A, S) with row ``s * A + a``,
+        or with ``policy`` ((S,) actions or (S, A) probabilities) the (S, S) chain
+        ``P_pi[s, s'] = sum_a pi(a|s) P[s, a, s']``."""
         from scipy import sparse
 
         out = self.outcomes
         S, A, K = out.shape
-        rows = np.repeat(np.arange(S * A), K)
-        return sparse.csr_matrix(
-            (out.prob.ravel(), (rows, out.next_state.ravel())), shape=(S * A, S)
-        )
+        if policy is None:
+            rows = np.repeat(np.arange(S * A), K)
+            weights, shape = out.prob.ravel(), (S * A, S)
+        else:
+            from .dp import policy_matrix
+
+            pi = policy_matrix(policy, S, A)
+            rows = np.repeat(np.arange(S), A * K)
+            weights, shape = (pi[:, :, None] * out.prob).ravel(), (S, S)
+        return sparse.csr_matrix((weights, (rows, out.next_state.ravel())), shape=shape)
 
     def with_objective(self, name: str, reward) -> MOMDP:
         """A copy with one more objective: ``reward`` (S, A) per state and action, or

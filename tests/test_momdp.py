@@ -170,3 +170,26 @@ def test_reprs_are_one_short_line():
     assert "<table>" in grid.mdp._repr_html_() and "372" in grid.mdp._repr_html_()
     assert "safety" in sol._repr_html_()
     assert grid.to_ascii().splitlines()[0] in grid._repr_html_()
+
+
+def test_sparse_transition_matrices_equal_the_dense_view():
+    mdp = maps.wei_ni_2019().mdp
+    S, A = mdp.n_states, mdp.n_actions
+    np.testing.assert_allclose(mdp.transition_matrix().toarray(), mdp.P.reshape(S * A, S))
+    rng = np.random.default_rng(1)
+    policy = rng.integers(A, size=S)
+    dense = mdp.P[np.arange(S), policy]
+    np.testing.assert_allclose(mdp.transition_matrix(policy).toarray(), dense)
+    pi = rng.dirichlet(np.ones(A), size=S)
+    np.testing.assert_allclose(
+        mdp.transition_matrix(pi).toarray(), np.einsum("sa,sat->st", pi, mdp.P), atol=1e-15
+    )
+
+
+def test_import_mqteach_stays_light():
+    import subprocess
+    import sys
+
+    code = "import sys, mqteach; print(sorted(m for m in sys.modules if m.split('.')[0] == 'scipy'))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
