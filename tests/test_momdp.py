@@ -190,6 +190,8 @@ def test_import_mqteach_stays_light():
     import subprocess
     import sys
 
-    code = "import sys, mqteach; print(sorted(m for m in sys.modules if m.split('.')[0] == 'scipy'))"
+    code = (
+        "import sys, mqteach; print(sorted(m for m in sys.modules if m.split('.')[0] == 'scipy'))"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
