@@ -13,7 +13,8 @@ probability. Three questions about a model are answered on that graph:
   may never end: :func:`mqteach.dp.improper_states`).
 
 Every search works frontier by frontier over the sparse outcomes, in time
-proportional to the number of edges, never on a dense (S, S) matrix. What happens
+proportional to the number of edges, never on a dense (S, S) matrix. Each takes a
+GridWorld or an MOMDP (:func:`mqteach.momdp.as_mdp`). What happens
 after a terminal state is ignored, as in every algorithm of the package: episodes
 end there, so no edge leaves a terminal state.
 """
@@ -21,6 +22,8 @@ end there, so no edge leaves a terminal state.
 from __future__ import annotations
 
 import numpy as np
+
+from .momdp import as_mdp
 
 
 def closure(src: np.ndarray, dst: np.ndarray, seeds: np.ndarray) -> np.ndarray:
@@ -42,6 +45,7 @@ def edges(mdp, policy=None) -> tuple[np.ndarray, np.ndarray]:
     probability, from live (non-terminal) states only; restricted to the actions
     ``policy`` takes (an (S,) action array or an (S, A) probability matrix) if given.
     Duplicates are kept: they cost a little time, never a wrong answer."""
+    mdp = as_mdp(mdp)
     out = mdp.outcomes
     S, A, K = out.next_state.shape
     used = out.prob > 0
@@ -56,6 +60,7 @@ def reachable(mdp, start=None, policy=None) -> np.ndarray:
     """(S,) bool: the states some sequence of actions (or of ``policy``'s actions and
     outcomes) reaches from ``start`` (a state, an (S,) distribution or an (S,) bool
     mask; default the model's start distribution)."""
+    mdp = as_mdp(mdp)
     if start is None:
         seeds = mdp.start_distribution > 0
     elif np.ndim(start) == 0:
@@ -82,7 +87,7 @@ def can_avoid(mdp, targets) -> np.ndarray:
     targets: an action becomes "leaky" once one of its outcomes enters Y, a state
     joins Y once all its actions are leaky.
     """
-    out = mdp.outcomes
+    out = as_mdp(mdp).outcomes
     S, A, K = out.next_state.shape
     inside = np.array(targets, dtype=bool)
     used = out.prob > 0
