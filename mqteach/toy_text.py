@@ -26,7 +26,8 @@ import numbers
 
 import numpy as np
 
-from .momdp import MOMDP, Outcomes
+from .momdp import MOMDP
+from .outcomes import Outcomes
 
 # Wrappers that leave transitions, rewards and spaces as they are.
 TRANSPARENT_WRAPPERS = frozenset(
@@ -84,7 +85,6 @@ def from_toy_text(env) -> MOMDP:
             prob[s, a, k] = p
             reward[s, a, k, 0] = r
     out = Outcomes(ns, prob, reward, np.zeros((n, A, K), dtype=bool))
-    P, R = out.dense()
     term = np.zeros(n, dtype=bool)
     term[:S] = terminal
     if mixed.any():
@@ -104,7 +104,7 @@ def from_toy_text(env) -> MOMDP:
     start[:S] = dist
     nonzero = np.flatnonzero(start)
     start_arg = int(nonzero[0]) if len(nonzero) == 1 else start
-    return MOMDP(P, R, term, start_arg, ("reward",), outcomes=out)
+    return MOMDP.from_outcomes(out, term, start_arg, ("reward",), name=type(base).__name__)
 
 
 def _check_env(env):

@@ -179,6 +179,8 @@ ASTAR_BAD = [
     ({"start": (-1, 0)}, ValueError, "start .* is outside"),
     ({"start": "ab"}, TypeError, r"start must be a \(row, col\) pair"),
     ({"start": 3}, TypeError, "start must be a"),
+    ({"start": (0.7, 0)}, TypeError, "start must be a \\(row, col\\) pair of integers"),
+    ({"goal": (True, 1)}, TypeError, "goal must be a \\(row, col\\) pair of integers"),
     ({"goal": (1, 2, 3)}, TypeError, "goal must be a"),
     ({"weights": (-1, 1)}, ValueError, "weights must be >= 0"),
     ({"weights": (0, 0)}, ValueError, "weights must not all be zero"),
