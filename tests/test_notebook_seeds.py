@@ -1,0 +1,67 @@
+"""A student changes the seed: every notebook runs top to bottom for seeds other than 0
+(the value of ``SEED`` in its ``parameters`` cell is overridden, papermill's way: a cell
+injected after it), and each kernel's peak memory stays under the README's budget."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import nbformat
+import pytest
+from nbclient import NotebookClient
+
+ROOT = Path(__file__).resolve().parents[1]
+# 00_index is a road map without randomness; 01-06 each seed everything from SEED.
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("0[1-9]_*.ipynb"))
+SEEDS = (3, 8)  # two seeds other than the default 0, both in the promised range 0-9
+MEMORY_BUDGET_MB = 600  # README, "Speed": every notebook's kernel stays below this
+MEMORY_MARK = "MQTEACH_PEAK_RSS_MB="
+
+
+def parameters_cell(nb) -> int:
+    for i, cell in enumerate(nb.cells):
+        if "parameters" in cell.get("metadata", {}).get("tags", []):
+            return i
+    raise LookupError("no cell tagged 'parameters'")
+
+
+def run_with(path: Path, **params):
+    """Execute ``path`` in a fresh kernel with ``params`` overriding its parameters cell;
+    return the kernel's peak resident memory in MB."""
+    nb = nbformat.read(path, as_version=4)
+    i = parameters_cell(nb)
+    injected = "\n".join(f"{k} = {v!r}" for k, v in params.items())
+    cell = nbformat.v4.new_code_cell(injected)
+    cell.metadata["tags"] = ["injected-parameters"]
+    nb.cells.insert(i + 1, cell)
+    nb.cells.append(
+        nbformat.v4.new_code_cell(
+            "import resource as _r, sys as _s\n"
+            "_kb = _r.getrusage(_r.RUSAGE_SELF).ru_maxrss\n"
+            f"print({MEMORY_MARK!r} + str(_kb / 1024 if _s.platform != 'darwin' else _kb / 2**20))"
+        )
+    )
+    resources = {"metadata": {"path": str(path.parent)}}
+    NotebookClient(nb, timeout=900, kernel_name="python3", resources=resources).execute()
+    for out in nb.cells[-1].get("outputs", []):
+        if MEMORY_MARK in out.get("text", ""):
+            return float(out["text"].split(MEMORY_MARK, 1)[1])
+    raise AssertionError("the memory probe printed nothing")
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_declares_a_seed_parameter(path):
+    nb = nbformat.read(path, as_version=4)
+    source = nb.cells[parameters_cell(nb)].source
+    assert "SEED = 0" in source, f"{path.name}: the parameters cell must start from SEED = 0"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_runs_with_another_seed_within_memory(path, seed, record_property):
+    peak = run_with(path, SEED=seed)
+    record_property("peak_rss_mb", peak)
+    print(json.dumps({"notebook": path.stem, "seed": seed, "peak_rss_mb": round(peak)}))
+    assert peak < MEMORY_BUDGET_MB, f"{path.stem} seed {seed}: kernel peak {peak:.0f} MB"
