@@ -1,8 +1,15 @@
 import numpy as np
 import pytest
 
+import mqteach
 from mqteach import MOMDP, maps, pareto_front, value_iteration
-from mqteach.pareto import corner_weights
+from mqteach.pareto import (
+    FrontTooLargeWarning,
+    corner_weights,
+    deterministic_front,
+    pareto_mask,
+    policy_values,
+)
 
 
 def bandit(points: np.ndarray) -> MOMDP:
@@ -80,3 +87,150 @@ def test_weight_intervals_partition_the_weights_and_match_best_for():
         if i + 1 < len(iv):
             w = np.array([1 - lo, lo])
             assert w @ front.values[i] == pytest.approx(w @ front.values[i + 1])
+
+
+# ------------------------------------------------------------- any number of objectives
+def test_one_objective_gives_one_point():
+    grid = maps.wei_ni_2019()
+    mdp = maps.with_objective(grid, -np.ones((grid.n_states, grid.n_actions)), "time")
+    single = MOMDP(mdp.P, mdp.R[..., 2:], mdp.terminal, mdp.start, ("time",))
+    front = pareto_front(single)
+    assert len(front) == 1 and front.values.shape == (1, 1)
+    np.testing.assert_allclose(front.weights, [[1.0]])
+    assert front.values[0, 0] == pytest.approx(
+        value_iteration(single, [1.0]).start_value(single)[0]
+    )
+
+
+def test_corner_weights_of_three_unit_points_include_the_centre():
+    corners = corner_weights(np.eye(3), 3)
+    # u(w) = max(w_1, w_2, w_3): its vertices are the simplex's three vertices, the
+    # midpoints of its three edges (two-way ties) and the centre (the three-way tie).
+    expected = [*np.eye(3), *(0.5 * (1 - np.eye(3))), np.full(3, 1 / 3)]
+    assert len(corners) == 7
+    for e in expected:
+        assert any(np.allclose(c, e) for c in corners)
+    for c in corners:
+        assert c.min() >= 0 and c.sum() == pytest.approx(1.0)
+
+
+def test_deep_sea_treasure_front_is_the_published_one():
+    dst = maps.deep_sea_treasure()
+    assert dst.n_states == 11 * 11 - sum(10 - r for r in maps.DST_TREASURE_ROWS)
+    front = pareto_front(dst, gamma=0.99)
+    published = np.array(maps.DST_CONVEX_FRONT_099)
+    np.testing.assert_allclose(front.values, published, atol=1e-9)
+    np.testing.assert_allclose(maps.deep_sea_treasure_front(0.99), published, atol=1e-9)
+    assert front.objectives == ("treasure", "time") and front.complete
+    # each policy goes straight to its treasure: sum of gamma^t over its steps
+    steps = np.array(maps.DST_STEPS)
+    np.testing.assert_allclose(-front.values[:, 1], (1 - 0.99**steps) / (1 - 0.99))
+    # undiscounted, the time is minus the number of moves
+    np.testing.assert_allclose(maps.deep_sea_treasure_front(1.0)[:, 1], -steps)
+
+
+def test_original_deep_sea_treasure_has_a_concave_front():
+    dst = maps.deep_sea_treasure("original")
+    front = pareto_front(dst, gamma=0.99)
+    every = maps.deep_sea_treasure_front(0.99, "original")
+    # Only the nearest and the farthest treasure are on the convex coverage set.
+    np.testing.assert_allclose(front.values, every[[0, -1]], atol=1e-9)
+    assert pareto_mask(every).all()  # yet all ten are Pareto-optimal
+    with pytest.raises(ValueError, match="max_policies"):
+        policy_values(dst)  # 4^n policies: far too many to enumerate
+    with pytest.raises(ValueError, match="treasures"):
+        maps.deep_sea_treasure("concave")
+
+
+@pytest.mark.parametrize("depth", [5, 6])
+def test_fruit_tree_front_is_every_leaf(depth):
+    tree = maps.fruit_tree(depth)
+    assert tree.n_states == 2 ** (depth + 1) - 1 and tree.n_objectives == 6
+    front = pareto_front(tree, gamma=0.99)
+    expected = maps.fruit_tree_front(depth, 0.99)
+    assert len(front) == 2**depth == len(expected)
+    order = np.lexsort(expected.T[::-1])
+    np.testing.assert_allclose(front.values, expected[order], atol=1e-9)
+    # each point is optimal at its weight, against every leaf
+    for v, w in zip(front.values, front.weights, strict=True):
+        assert w @ v == pytest.approx((expected @ w).max(), abs=1e-9)
+
+
+def test_three_objectives_on_the_default_map():
+    grid = maps.wei_ni_2019()
+    mdp = maps.with_objective(grid, -np.ones((grid.n_states, grid.n_actions)), "time")
+    assert mdp.objectives == ("path", "safety", "time")
+    front = pareto_front(mdp)
+    assert len(front) > len(pareto_front(grid)) and front.complete
+    for v, w, pi in zip(front.values[::7], front.weights[::7], front.policies[::7], strict=True):
+        sol = value_iteration(mdp, w)
+        assert w @ sol.start_value(mdp) == pytest.approx(w @ v, abs=1e-9)
+        assert sol.optimal_actions[np.arange(mdp.n_states), pi].all()
+    rng = np.random.default_rng(0)
+    for w in rng.dirichlet(np.ones(3), size=6):
+        best = w @ value_iteration(mdp, w).start_value(mdp)
+        assert best <= (front.values @ w).max() + 1e-9
+
+
+def test_max_points_and_tol():
+    tree = maps.fruit_tree(5)
+    with pytest.warns(FrontTooLargeWarning, match="max_points=5"):
+        part = pareto_front(tree, max_points=5)
+    assert not part.complete and len(part) <= 6 and "INCOMPLETE" in repr(part)
+    # A coarse tol ignores small improvements: fewer points, each weight's best value
+    # still within tol * max(1, |V*(w)|) of the set (OLS's guarantee).
+    coarse = pareto_front(tree, tol=0.3)
+    assert len(coarse) < 32 and coarse.complete
+    leaves = maps.fruit_tree_front(5, 0.95)
+    W = np.random.default_rng(0).dirichlet(np.ones(6), size=2000)
+    best = (leaves @ W.T).max(axis=0)
+    assert np.all(best - (coarse.values @ W.T).max(axis=0) <= 0.3 * np.maximum(1, np.abs(best)))
+    for bad, err in [(-1.0, ValueError), ("x", TypeError)]:
+        with pytest.raises(err, match="tol"):
+            pareto_front(tree, tol=bad)
+    with pytest.raises(ValueError, match="max_points"):
+        pareto_front(tree, max_points=0)
+
+
+def test_pareto_front_accepts_a_grid_and_refuses_other_things():
+    grid = maps.wei_ni_2019()
+    np.testing.assert_allclose(pareto_front(grid).values, pareto_front(grid.to_mdp()).values)
+    with pytest.raises(TypeError, match="GridWorld or an MOMDP"):
+        pareto_front("map")
+
+
+def test_repr_is_one_short_line():
+    front = pareto_front(maps.fruit_tree(5), gamma=0.99)
+    text = repr(front)
+    assert "\n" not in text and len(text) < 200
+    assert text.startswith("ParetoFront(CCS, points=32, objectives=6")
+
+
+# ------------------------------------------------------------------ the concave front
+@pytest.mark.parametrize("gamma", [0.5, 0.95, 1.0])
+def test_concave_model_hides_a_pareto_optimal_route_from_every_weight(gamma):
+    mdp = maps.concave_front()
+    routes = maps.concave_route_values(gamma)
+    np.testing.assert_allclose(routes["edge"], [-1 - 2 * gamma, -3 * gamma])
+    for name, pi in maps.CONCAVE_ROUTES.items():
+        v = mdp.start_distribution @ mqteach.policy_evaluation(mdp, pi, gamma)
+        np.testing.assert_allclose(v, routes[name])
+    ccs = pareto_front(mdp, gamma)
+    np.testing.assert_allclose(ccs.values, [routes["around"], routes["ford"]])
+    every = deterministic_front(mdp, gamma)
+    assert every.kind == "Pareto front" and every.solved == 2**3
+    np.testing.assert_allclose(every.values, [routes["around"], routes["edge"], routes["ford"]])
+    np.testing.assert_array_equal(every.supported, [True, False, True])
+    hidden = every.values[~every.supported][0]
+    # No weight on a fine sweep prefers the edge route to both others.
+    for t in np.linspace(0, 1, 201):
+        w = np.array([1 - t, t])
+        assert w @ hidden < (ccs.values @ w).max()
+
+
+def test_policy_values_and_pareto_mask():
+    values, policies = policy_values(maps.concave_front(), 0.9)
+    assert values.shape == (8, 2) and policies.shape == (8, 4)
+    assert len(np.unique(values, axis=0)) == 4  # the goal's and unused banks' actions do not matter
+    mask = pareto_mask(np.array([[0, 1], [1, 0], [0.4, 0.4], [0, 0.5], [1, 0]]))
+    np.testing.assert_array_equal(mask, [True, True, True, False, True])
