@@ -221,3 +221,58 @@ def test_bad_arguments():
         run_experiment(runs=0, progress=False)
     with pytest.raises(ValueError, match="distinct"):
         run_experiment(strategies=("softmax", "softmax"), runs=1, episodes=1, progress=False)
+
+
+def test_a_single_strategy_name_is_one_strategy():
+    ex = run_experiment(strategies="softmax", runs=1, episodes=5, progress=False)
+    assert ex.strategies == ("softmax",)
+    with pytest.raises(TypeError, match="strategies must be"):
+        run_experiment(strategies=5, runs=1, episodes=5, progress=False)
+
+
+def test_repr_is_one_short_line(small):
+    text = repr(small)
+    assert "\n" not in text and len(text) < 200
+    assert text.startswith("ExperimentResult(epsilon-greedy, adaptive-epsilon, softmax; runs=3")
+    assert "episodes=400" in text and "optimal steps=37.00" in text
+
+
+def test_run_summaries_are_what_the_summary_aggregates(small):
+    opt = small.optimal
+    for row in small.summary():
+        runs = small.run_summaries[row.strategy]
+        for run, r in zip(runs, small.results[row.strategy], strict=True):
+            assert run.agreement == policy_agreement(
+                r.greedy_actions(), opt.optimal_actions, small.cells
+            )
+            np.testing.assert_array_equal(run.path, mqteach.most_likely_path(small.mdp, r.policy))
+            v = small.mdp.start_distribution @ mqteach.policy_evaluation(small.mdp, r.policy)
+            np.testing.assert_allclose(run.start_value, v)
+            assert run.mean_steps_last == pytest.approx(r.steps[-200:].mean())
+            assert run.coverage is None  # no visits recorded
+        assert row.optimal_share == pytest.approx(np.mean([x.agreement for x in runs]))
+        assert row.optimal_share_min == min(x.agreement for x in runs)
+        assert (row.window, row.episodes) == (200, 400)
+    assert "RunSummary(path=" in repr(small.run_summaries["softmax"][0])
+
+
+def test_coverage_enters_the_summary_when_visits_were_recorded(small):
+    from types import SimpleNamespace
+
+    from mqteach.experiment import COVERAGE_VISITS, summarise_run, summarise_strategy
+
+    r = small.results["softmax"][0]
+    visits = np.zeros(small.mdp.n_states, dtype=np.int64)
+    live = np.flatnonzero(small.cells)
+    visits[live[: len(live) // 4]] = COVERAGE_VISITS  # a quarter of the cells, just enough
+    visits[live[len(live) // 4 :]] = COVERAGE_VISITS - 1
+    stub = SimpleNamespace(
+        policy=r.policy, steps=r.steps, greedy_actions=r.greedy_actions, visits=visits
+    )
+    run = summarise_run(small.mdp, stub, small.optimal, small.cells, window=50)
+    assert run.coverage == pytest.approx((len(live) // 4) / len(live))
+    assert run.window == 50 and run.mean_steps_first == pytest.approx(r.steps[:50].mean())
+    row = summarise_strategy("softmax", [run, run], small.optimal_steps)
+    assert row.coverage == pytest.approx(run.coverage) and row.runs == 2
+    with pytest.raises(ValueError, match="no runs"):
+        summarise_strategy("softmax", [], 37.0)

@@ -1,0 +1,249 @@
+"""The paper's claims as data: each is a statement, a measure and a predicate.
+
+Wei and Ni (2019), "Empirical study" (Figures 2 to 4), claim that all three
+strategies find a collision-free path; that standard (fixed epsilon) MQ-Learning
+does not settle on the optimal episode length while the adaptive and softmax
+variants do; that softmax explores more early; and that the softmax policy is
+right in (nearly) every cell, more often than the epsilon variants. Each claim
+below says how it is measured (a function of the per-strategy summaries,
+:class:`mqteach.experiment.StrategySummary`) and when it holds (a predicate on
+that measurement). The thresholds are the project's reading of the paper's words:
+
+* "settles on the optimal episode length": the mean steps of the last
+  ``window`` episodes within :data:`SETTLE_TOL` (5 %) of the DP-optimal
+  expected steps;
+* "(nearly) every cell": at least :data:`NEARLY_EVERY_CELL` (95 %) of the
+  reachable non-goal cells.
+
+The windows are the ones measured (``StrategySummary.window``, at most the run's
+length) and every description names them, so a short run never reports "the last
+200 episodes" of a run that had fewer. ``mqteach reproduce``, notebook 05 and the
+exploration lab read :func:`evaluate_claims`; a claim about strategies that were
+not run is left out.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:  # only for annotations: experiment imports this module
+    from .experiment import StrategySummary
+
+SETTLE_TOL = 0.05  # "settles on the optimal length": last-window mean within 5 %
+NEARLY_EVERY_CELL = 0.95  # "right in (nearly) every cell": at least 95 % of them
+
+Rows = Mapping[str, "StrategySummary"]
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One of the paper's claims, what was measured, and whether it holds."""
+
+    claim: str
+    measured: str
+    holds: bool
+
+
+@dataclass(frozen=True)
+class PaperClaim:
+    """A claim as data.
+
+    Attributes:
+        claim: the statement, as the claims table prints it.
+        needs: the strategies it is about (every one must have been run); empty for a
+            claim about all strategies present.
+        compares: whether it compares ``needs[0]`` with the other strategies run (it
+            then needs at least one other).
+        measure: rows (strategy -> summary) -> the measured numbers (a dict).
+        predicate: the measured numbers -> whether the claim holds.
+        describe: the measured numbers -> the "measured" text of the table.
+        source: where the paper makes it.
+    """
+
+    claim: str
+    needs: tuple[str, ...]
+    compares: bool
+    measure: Callable[[Rows], dict[str, Any]]
+    predicate: Callable[[dict[str, Any]], bool]
+    describe: Callable[[dict[str, Any]], str]
+    source: str
+
+    def applies(self, rows: Rows) -> bool:
+        """Whether the strategies it is about were run."""
+        if not rows or any(n not in rows for n in self.needs):
+            return False
+        return not self.compares or len(rows) > len(self.needs)
+
+    def evaluate(self, rows: Rows) -> Claim:
+        m = self.measure(rows)
+        return Claim(self.claim, self.describe(m), bool(self.predicate(m)))
+
+
+def settled(mean_steps_last: float, optimal_steps: float) -> bool:
+    """ "Settles on the optimal episode length": within SETTLE_TOL of it."""
+    return abs(mean_steps_last - optimal_steps) <= SETTLE_TOL * optimal_steps
+
+
+def _window(s) -> str:
+    """The last-window label of a summary: its real length, and the run's if shorter."""
+    if s.window >= s.episodes:
+        return f"all {s.episodes} episodes"
+    return f"last {s.window} of {s.episodes} episodes"
+
+
+def _others(rows: Rows, name: str) -> list:
+    return [r for k, r in rows.items() if k != name]
+
+
+def _collision_free() -> PaperClaim:
+    return PaperClaim(
+        claim="all strategies find a collision-free path",
+        needs=(),
+        compares=False,
+        measure=lambda rows: {k: (s.collision_free_runs, s.runs) for k, s in rows.items()},
+        predicate=lambda m: all(free == n for free, n in m.values()),
+        describe=lambda m: ", ".join(f"{k}: {free}/{n}" for k, (free, n) in m.items()),
+        source="Figure 2 (final paths of every run)",
+    )
+
+
+def _settles(name: str, expected: bool) -> PaperClaim:
+    verb = "settles" if expected else "does not settle"
+
+    def measure(rows):
+        s = rows[name]
+        return {"summary": s, "settles": settled(s.mean_steps_last, s.optimal_steps)}
+
+    return PaperClaim(
+        claim=f"{name} {verb} on the optimal episode length",
+        needs=(name,),
+        compares=False,
+        measure=measure,
+        predicate=lambda m: m["settles"] == expected,
+        describe=lambda m: (
+            f"{_window(m['summary'])}: {m['summary'].mean_steps_last:.2f} steps vs "
+            f"optimal {m['summary'].optimal_steps:.2f} (tolerance {SETTLE_TOL:.0%})"
+        ),
+        source="Figure 3 (steps per episode; (b) the last 200 episodes)",
+    )
+
+
+def _explores_early() -> PaperClaim:
+    def describe(m):
+        s = m["softmax"]
+        window = f"first {s.window} of {s.episodes}" if s.window < s.episodes else "all"
+        return f"{window} episodes: softmax {s.mean_steps_first:.1f} steps, " + ", ".join(
+            f"{r.strategy} {r.mean_steps_first:.1f}" for r in m["others"]
+        )
+
+    return PaperClaim(
+        claim="softmax explores more early",
+        needs=("softmax",),
+        compares=True,
+        measure=lambda rows: {"softmax": rows["softmax"], "others": _others(rows, "softmax")},
+        predicate=lambda m: all(
+            m["softmax"].mean_steps_first > r.mean_steps_first for r in m["others"]
+        ),
+        describe=describe,
+        source="Figure 3(a) (longer early episodes)",
+    )
+
+
+def _every_cell() -> PaperClaim:
+    return PaperClaim(
+        claim="the softmax policy is right in (nearly) every cell",
+        needs=("softmax",),
+        compares=False,
+        measure=lambda rows: {"summary": rows["softmax"]},
+        predicate=lambda m: m["summary"].optimal_share >= NEARLY_EVERY_CELL,
+        describe=lambda m: (
+            f"optimal action in {m['summary'].optimal_share:.1%} of reachable cells (mean over "
+            f"runs; worst run {m['summary'].optimal_share_min:.1%}; 'nearly every' = "
+            f"{NEARLY_EVERY_CELL:.0%})"
+        ),
+        source="Figure 4 (the final policy in every cell)",
+    )
+
+
+def _more_cells() -> PaperClaim:
+    return PaperClaim(
+        claim="softmax is right in more cells than the epsilon variants",
+        needs=("softmax",),
+        compares=True,
+        measure=lambda rows: {"softmax": rows["softmax"], "others": _others(rows, "softmax")},
+        predicate=lambda m: all(m["softmax"].optimal_share > r.optimal_share for r in m["others"]),
+        describe=lambda m: (
+            f"softmax {m['softmax'].optimal_share:.1%}, "
+            + ", ".join(f"{r.strategy} {r.optimal_share:.1%}" for r in m["others"])
+        ),
+        source="Figure 4 against Figure 2(b)-(c)",
+    )
+
+
+PAPER_CLAIMS: tuple[PaperClaim, ...] = (
+    _collision_free(),
+    _settles("epsilon-greedy", expected=False),
+    _settles("adaptive-epsilon", expected=True),
+    _settles("softmax", expected=True),
+    _explores_early(),
+    _every_cell(),
+    _more_cells(),
+)
+
+
+def evaluate_claims(result, claims=PAPER_CLAIMS) -> list[Claim]:
+    """Every claim that applies to the strategies run, measured and decided.
+
+    ``result``: an :class:`~mqteach.experiment.ExperimentResult`, or a mapping strategy
+    name -> :class:`~mqteach.experiment.StrategySummary` (the exploration lab's one
+    strategy, say).
+    """
+    rows = _rows(result)
+    return [c.evaluate(rows) for c in claims if c.applies(rows)]
+
+
+def claims_markdown(result, claims=PAPER_CLAIMS) -> str:
+    """The per-strategy summary and the claims as two Markdown tables."""
+    rows = _rows(result)
+    windows = sorted({s.window for s in rows.values()})
+    last = "/".join(str(w) for w in windows)
+    lines = [
+        f"| strategy | collision-free runs | mean steps, last {last} | "
+        "DP-optimal expected steps | greedy policy expected steps | cells with optimal action |",
+        "|---|---|---|---|---|---|",
+    ]
+    for s in rows.values():
+        lines.append(
+            f"| {s.strategy} | {s.collision_free_runs}/{s.runs} | "
+            f"{s.mean_steps_last:.2f} ± {s.std_steps_last:.2f} | {s.optimal_steps:.2f} | "
+            f"{s.greedy_expected_steps:.2f} | {s.optimal_share:.1%} |"
+        )
+    lines += ["", "| claim (Wei and Ni 2019) | measured | holds |", "|---|---|---|"]
+    for c in evaluate_claims(rows, claims):
+        lines.append(f"| {c.claim} | {c.measured} | {'yes' if c.holds else 'NO'} |")
+    return "\n".join(lines) + "\n"
+
+
+def _rows(result) -> dict[str, StrategySummary]:
+    if isinstance(result, Mapping):
+        return dict(result)
+    if hasattr(result, "summary"):
+        return {s.strategy: s for s in result.summary()}
+    raise TypeError(
+        "result must be an ExperimentResult or a mapping strategy -> StrategySummary, "
+        f"got {type(result).__name__}"
+    )
+
+
+__all__ = [
+    "NEARLY_EVERY_CELL",
+    "PAPER_CLAIMS",
+    "SETTLE_TOL",
+    "Claim",
+    "PaperClaim",
+    "claims_markdown",
+    "evaluate_claims",
+    "settled",
+]

@@ -1,0 +1,79 @@
+"""Exact measures (mqteach.measures) and policy metrics (mqteach.metrics)."""
+
+import numpy as np
+import pytest
+
+import mqteach
+from mqteach import maps
+from mqteach.measures import (
+    expected_steps,
+    reachable_from,
+    reachable_states,
+    transition_matrix,
+)
+from mqteach.metrics import visit_coverage
+
+
+def test_transition_matrix_is_the_dense_one():
+    grid = maps.wei_ni_2019()
+    mdp = grid.to_mdp()
+    pi = mqteach.value_iteration(mdp, (0.5, 0.5)).policy
+    P = transition_matrix(mdp, pi).toarray()
+    np.testing.assert_allclose(P, mdp.P[np.arange(mdp.n_states), pi])
+    np.testing.assert_allclose(P.sum(axis=1), 1.0)
+    uniform = np.full((mdp.n_states, mdp.n_actions), 1 / mdp.n_actions)
+    np.testing.assert_allclose(transition_matrix(mdp, uniform).toarray(), mdp.P.mean(axis=1))
+
+
+def test_expected_steps_equal_a_dense_solve_on_the_default_map():
+    grid = maps.wei_ni_2019()
+    mdp = grid.to_mdp()
+    pi = mqteach.value_iteration(mdp, (0.5, 0.5)).policy
+    P = mdp.P[np.arange(mdp.n_states), pi].copy()
+    live = ~mdp.terminal
+    x = np.zeros(mdp.n_states)
+    x[live] = np.linalg.solve(np.eye(live.sum()) - P[np.ix_(live, live)], np.ones(live.sum()))
+    assert expected_steps(mdp, pi) == pytest.approx(x[mdp.start])
+    assert expected_steps(mdp, pi, start=grid.state_of[5, 5]) == pytest.approx(
+        x[grid.state_of[5, 5]]
+    )
+    assert expected_steps(mdp, pi) == pytest.approx(37.0)  # the README's number
+
+
+def test_reachable_states_and_closure():
+    grid = maps.wei_ni_2019()
+    np.testing.assert_array_equal(reachable_states(grid.to_mdp()), grid.reachable)
+    import scipy.sparse as sp
+
+    chain = sp.csr_matrix(np.eye(4, k=1))  # 0 -> 1 -> 2 -> 3
+    np.testing.assert_array_equal(reachable_from(chain, [False, True, False, False]), [0, 1, 1, 1])
+    np.testing.assert_array_equal(reachable_from(chain, np.zeros(4, bool)), [0, 0, 0, 0])
+
+
+def test_visit_coverage():
+    cells = np.array([True, True, True, False])
+    visits = np.array([0, 3, 10, 99])
+    assert visit_coverage(visits, cells) == pytest.approx(2 / 3)
+    assert visit_coverage(visits, cells, at_least=5) == pytest.approx(1 / 3)
+    runs = np.stack([visits, np.ones(4, dtype=int)])
+    np.testing.assert_allclose(visit_coverage(runs, cells), [2 / 3, 1.0])
+    with pytest.raises(ValueError, match="at_least"):
+        visit_coverage(visits, cells, at_least=0)
+    with pytest.raises(ValueError, match="cells"):
+        visit_coverage(visits, cells[:3])
+    with pytest.raises(ValueError, match="visits"):
+        visit_coverage(-visits, cells)
+    with pytest.raises(ValueError, match="at least one cell"):
+        visit_coverage(visits, np.zeros(4, bool))
+
+
+def test_old_import_paths_still_work():
+    from mqteach import experiment, measures, metrics
+
+    for name in ("expected_steps", "path_collisions"):
+        assert getattr(experiment, name) is getattr(measures, name)
+    for name in ("policy_agreement", "agreement_by_distance", "distance_to_path", "NEAR_FAR_BINS"):
+        assert getattr(experiment, name) is getattr(metrics, name)
+    from mqteach.claims import SETTLE_TOL, Claim
+
+    assert experiment.SETTLE_TOL is SETTLE_TOL and experiment.Claim is Claim
