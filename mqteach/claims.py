@@ -6,7 +6,7 @@ does not settle on the optimal episode length while the adaptive and softmax
 variants do; that softmax explores more early; and that the softmax policy is
 right in (nearly) every cell, more often than the epsilon variants. Each claim
 below says how it is measured (a function of the per-strategy summaries,
-:class:`mqteach.experiment.StrategySummary`) and when it holds (a predicate on
+:class:`mqteach.summary.StrategySummary`) and when it holds (a predicate on
 that measurement). The thresholds are the project's reading of the paper's words:
 
 * "settles on the optimal episode length": the mean steps of the last
@@ -28,8 +28,8 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-if TYPE_CHECKING:  # only for annotations: experiment imports this module
-    from .experiment import StrategySummary
+if TYPE_CHECKING:  # only for annotations: summary imports this module
+    from .summary import StrategySummary
 
 SETTLE_TOL = 0.05  # "settles on the optimal length": last-window mean within 5 %
 NEARLY_EVERY_CELL = 0.95  # "right in (nearly) every cell": at least 95 % of them
@@ -197,7 +197,7 @@ def evaluate_claims(result, claims=PAPER_CLAIMS) -> list[Claim]:
     """Every claim that applies to the strategies run, measured and decided.
 
     ``result``: an :class:`~mqteach.experiment.ExperimentResult`, or a mapping strategy
-    name -> :class:`~mqteach.experiment.StrategySummary` (the exploration lab's one
+    name -> :class:`~mqteach.summary.StrategySummary` (the exploration lab's one
     strategy, say).
     """
     rows = _rows(result)
