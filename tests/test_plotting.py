@@ -349,3 +349,60 @@ def test_given_axes_are_drawn_on_and_their_figure_returned(small):
     assert P.plot_values(grid, sol.V, ax=axes[2]) is fig
     with pytest.raises(TypeError, match="ax must be"):
         P.plot_map(grid, ax="left")
+
+
+def test_fronts_draw_the_ccs_the_pareto_front_and_the_hidden_point():
+    from mqteach.pareto import deterministic_front, policy_values
+
+    mdp = mqteach.maps.concave_front()
+    ccs = mqteach.pareto_front(mdp)
+    front = deterministic_front(mdp)
+    values, _ = policy_values(mdp)
+    ax = P.plot_fronts(ccs, front, all_values=values).axes[0]
+    np.testing.assert_allclose(by_gid(ax, "ccs").get_offsets(), ccs.values)
+    np.testing.assert_allclose(by_gid(ax, "pareto-front-all").get_offsets(), front.values)
+    np.testing.assert_allclose(by_gid(ax, "policies").get_offsets(), values)
+    hidden = by_gid(ax, "pareto-unsupported").get_offsets()
+    np.testing.assert_allclose(hidden, mqteach.maps.concave_route_values(0.95)["edge"][None])
+    assert ax.get_xlabel().startswith("path") and ax.get_ylabel().startswith("safety")
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert "convex coverage set (2 policies)" in labels and "Pareto front (3 policies)" in labels
+    # the CCS alone: no ring
+    ax = P.plot_fronts(ccs).axes[0]
+    assert not any(a.get_gid() == "pareto-unsupported" for a in ax.get_children())
+    with pytest.raises(ValueError, match="two objectives"):
+        P.plot_fronts(np.zeros((3, 3)))
+
+
+def test_the_ccs_plot_is_named_the_convex_coverage_set(big):
+    _, mdp, _ = big
+    ax = P.plot_pareto_front(mqteach.pareto_front(mdp)).axes[0]
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert labels == ["convex coverage set (8 policies)"]
+
+
+def test_visits_heat_map(small):
+    grid, _, _ = small
+    visits = np.arange(grid.n_states) % 4  # every fourth state never visited
+    ax = P.plot_visits(grid, visits, at_least=2).axes[0]
+    img = by_gid(ax, "visits").get_array()
+    expected = P.values_image(grid, np.where(visits > 0, visits, 0.5))
+    np.testing.assert_allclose(np.ma.filled(img, np.nan), expected)
+    cells = grid.reachable.copy()
+    cells[grid.state_of[grid.goal]] = False
+    share = (visits[cells] >= 2).mean()
+    assert ax.get_title() == f"{share:.0%} of reachable cells visited >= 2 times"
+    with pytest.raises(ValueError, match="at_least"):
+        P.plot_visits(grid, visits, at_least=0)
+
+
+def test_every_public_name_of_the_old_module_is_still_there():
+    for name in [
+        "STRATEGY_COLORS", "START_COLOR", "GOAL_COLOR", "OBSTACLE_COLOR", "WRONG_COLOR",
+        "ARROW_COLOR", "ARROW_LENGTH", "color_of", "colors_for", "map_rgba", "plot_map",
+        "cell_squares", "path_xy", "path_shift", "plot_paths", "wrong_states", "policy_arrows",
+        "plot_policy", "values_image", "plot_values", "curve_band", "plot_learning_curves",
+        "pareto_xlim", "pareto_isoline", "plot_pareto_front", "_figure_and_axes",
+        "_register_inline_display",
+    ]:  # fmt: skip
+        assert callable(getattr(P, name)) or isinstance(getattr(P, name), (str, dict, float))
