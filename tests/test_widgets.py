@@ -373,3 +373,40 @@ def test_make_lab_strategy_decay_one_is_fixed():
     np.testing.assert_allclose(s.schedule_values(3), [0.002, 0.002, 0.002])  # floor <= start
     s = make_lab_strategy("adaptive-epsilon", 0.5, 0.5, 1.0, 1.0)
     np.testing.assert_allclose(s.schedule_values(3), [0.5, 0.25, 0.125])
+
+
+def test_lab_shows_the_experiments_summary_and_the_claims(lab):
+    from mqteach.summary import summarise_run, summarise_strategy
+
+    lab.strategy.value = "softmax"
+    opt = mqteach.value_iteration(lab.mdp, (0.5, 0.5), lab.gamma.value)
+    cells = lab.grid.reachable & ~lab.mdp.terminal
+    runs = [summarise_run(lab.mdp, r, opt, cells, window=100) for r in lab.results]
+    expected = summarise_strategy("softmax", runs, lab.optimal_steps)
+    assert lab.summary == expected
+    assert lab.summary.window == 100 and lab.summary.episodes == 200
+    names = [c.claim for c in lab.claims]
+    assert names == [
+        "all strategies find a collision-free path",
+        "softmax settles on the optimal episode length",
+        "the softmax policy is right in (nearly) every cell",
+    ]
+    assert "last 100 of 200 episodes" in lab.claims[1].measured
+    assert "softmax settles on the optimal episode length" in lab.claims_view.value
+    np.testing.assert_array_equal(lab.path, runs[0].path)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"episodes": 0}, "episodes must be an integer in \\[50, 3000\\], got 0"),
+        ({"episodes": 5000}, "episodes"),
+        ({"episodes": 100.0}, "episodes"),
+        ({"runs": 0}, "runs must be an integer in \\[1, 10\\]"),
+        ({"seed": -1}, "seed"),
+        ({"strategy": "sofmax"}, "strategy"),
+    ],
+)
+def test_lab_refuses_what_its_sliders_cannot_show(small, kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        ExplorationLab(grid=small, debounce=0, **kwargs)

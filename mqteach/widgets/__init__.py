@@ -1,7 +1,7 @@
 """Live controls for the notebooks (ipywidgets): slide, click, retrain, watch.
 
 * :class:`WeightsExplorer`: the synthetic objective's weight against the exact
-  optimum (policy, path, values, point on the Pareto front).
+  optimum (policy, path, values, point on the convex coverage set).
 * :class:`MapEditor`: click cells to make obstacles and danger, watch the optimal
   policy reroute.
 * :class:`ExplorationLab`: strategy, epsilon, tau, alpha, gamma, episodes; retrain

@@ -5,27 +5,27 @@ Every change retrains (debounced) and redraws three panels: the steps per
 episode (mean and band over runs, with the exploration parameter epsilon or tau
 on a second axis and the optimal policy's expected steps as a dashed line), the
 final greedy policy of the first run with the cells where it is not optimal in
-red, and its most likely path beside the optimal one.
+red, and its most likely path beside the optimal one. The numbers are the
+experiment's own summary (:func:`mqteach.summary.summarise_run`), and the paper's
+claims about the chosen strategy (:mod:`mqteach.claims`) are judged on them.
 """
 
 from __future__ import annotations
 
+import numbers
+
 import numpy as np
 
-from .. import plotting
-from ..dp import DEFAULT_GAMMA, policy_evaluation, value_iteration
+from .._checks import _show
+from ..claims import evaluate_claims
+from ..dp import DEFAULT_GAMMA, value_iteration
 from ..gridworld import GridWorld
+from ..learner import DEFAULT_ALPHA, DEFAULT_EPISODES, DEFAULT_WEIGHTS
+from ..measures import as_mdp, expected_steps
 from ..paths import most_likely_path
-from ._common import (
-    Debouncer,
-    FigureImage,
-    LiveWidget,
-    find,
-    grid_or_default,
-    message_html,
-    number_html,
-    shown,
-)
+from ..summary import summarise_run, summarise_strategy
+from ._common import Debouncer, LiveWidget, grid_or_default, message_html, number_html, shown
+from ._lab_drawing import LabDrawing
 
 LAB_STRATEGIES = ("epsilon-greedy", "adaptive-epsilon", "softmax", "roulette", "greedy")
 # (epsilon, epsilon decay, tau, tau decay) set when a strategy is chosen: the
@@ -41,6 +41,18 @@ EPSILON_FLOOR = 0.001  # the floors of mqteach.strategies' default schedules
 TAU_FLOOR = 0.005
 TAU_MIN = 1e-3
 LAST = 100  # the readout's "last episodes" window
+# Every slider in one place: its ipywidgets class and its range and default.
+CONTROLS = {
+    "epsilon": ("FloatSlider", dict(value=0.1, min=0.0, max=1.0, step=0.01)),
+    "epsilon_decay": ("FloatSlider", dict(value=1.0, min=0.9, max=1.0, step=0.001)),
+    "tau": ("FloatLogSlider", dict(value=1.0, base=10, min=np.log10(TAU_MIN), max=1.0, step=0.1)),
+    "tau_decay": ("FloatSlider", dict(value=0.99, min=0.9, max=1.0, step=0.001)),
+    "alpha": ("FloatSlider", dict(value=DEFAULT_ALPHA, min=0.01, max=1.0, step=0.01)),
+    "gamma": ("FloatSlider", dict(value=DEFAULT_GAMMA, min=0.5, max=0.99, step=0.01)),
+    "episodes": ("IntSlider", dict(value=DEFAULT_EPISODES, min=50, max=3000, step=50)),
+    "runs": ("IntSlider", dict(value=1, min=1, max=10)),
+}
+READOUT_FORMATS = {"epsilon_decay": ".3f", "tau": ".3g", "tau_decay": ".3f"}
 
 
 def make_lab_strategy(
@@ -64,20 +76,31 @@ def make_lab_strategy(
     return make_strategy(name)
 
 
-class ExplorationLab(LiveWidget):
+def _check_control(name: str, value) -> int:
+    """An integer the slider ``name`` can show (ipywidgets would clip it silently)."""
+    lo, hi = CONTROLS[name][1]["min"], CONTROLS[name][1]["max"]
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or not lo <= value <= hi:
+        raise ValueError(f"{name} must be an integer in [{lo}, {hi}], got {_show(value)}")
+    return int(value)
+
+
+class ExplorationLab(LabDrawing, LiveWidget):
     """Sliders for MQ-Learning's exploration, retraining live.
 
     Args:
         grid: the map (default :func:`mqteach.maps.wei_ni_2019`).
         weights: the SOF weights (path, safety).
         strategy: the initial strategy (one of :data:`LAB_STRATEGIES`).
-        episodes, runs, seed: the initial training budget and seed; run i uses
-            the i-th seed spawned from ``seed``, as in :func:`mqteach.experiment.run_experiment`.
+        episodes, runs, seed: the initial training budget and seed (within the sliders'
+            ranges, :data:`CONTROLS`); run i uses the i-th seed spawned from ``seed``,
+            as in :func:`mqteach.experiment.run_experiment`.
         debounce: seconds of quiet before retraining.
 
     Attributes (each waits for a pending retrain): :attr:`results` (one
     :class:`~mqteach.learner.TrainResult` per run, or None after a failure),
-    :attr:`mean_steps_last` (mean steps of the last 100 episodes over runs),
+    :attr:`summary` (the runs' :class:`~mqteach.summary.StrategySummary` over the last
+    100 episodes), :attr:`claims` (the paper's claims about this strategy, decided on
+    it), :attr:`mean_steps_last` (mean steps of the last 100 episodes over runs),
     :attr:`agreement` (share of reachable cells where run 0's greedy policy is
     optimal), :attr:`learned_sof` and :attr:`optimal_sof` (the exact SOF value at
     the start of run 0's greedy policy and of the optimal one),
@@ -87,9 +110,9 @@ class ExplorationLab(LiveWidget):
     def __init__(
         self,
         grid: GridWorld | None = None,
-        weights=(0.5, 0.5),
+        weights=DEFAULT_WEIGHTS,
         strategy: str = "softmax",
-        episodes: int = 1000,
+        episodes: int = DEFAULT_EPISODES,
         runs: int = 1,
         seed: int = 0,
         debounce: float = 0.05,
@@ -99,85 +122,41 @@ class ExplorationLab(LiveWidget):
 
         from ..sof import normalise_weights
 
-        grid = grid_or_default(grid)
         if strategy not in LAB_STRATEGIES:
             raise ValueError(f"strategy must be one of {LAB_STRATEGIES}, got {strategy!r}")
-        self.grid = grid
-        self.mdp = grid.to_mdp()
+        episodes, runs = _check_control("episodes", episodes), _check_control("runs", runs)
+        if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
+            raise ValueError(f"seed must be an integer >= 0, got {_show(seed)}")
+        self.grid = grid = grid_or_default(grid)
+        self.mdp = as_mdp(grid)
         self.weights = normalise_weights(weights, self.mdp.n_objectives)
+        self._cells = grid.reachable & ~self.mdp.terminal
         self._optimal_cache: dict[float, tuple] = {}
         style = {"description_width": "110px"}
-
-        def slider(cls, **kw):
-            layout = widgets.Layout(width="360px")  # one each: display is toggled per slider
-            return cls(continuous_update=False, style=style, layout=layout, **kw)
-
         self.strategy = widgets.Dropdown(
             options=LAB_STRATEGIES, value=strategy, description="strategy", style=style
         )
-        self.epsilon = slider(
-            widgets.FloatSlider, value=0.1, min=0.0, max=1.0, step=0.01, description="epsilon"
-        )
-        self.epsilon_decay = slider(
-            widgets.FloatSlider,
-            value=1.0,
-            min=0.9,
-            max=1.0,
-            step=0.001,
-            readout_format=".3f",
-            description="epsilon decay",
-        )
-        self.tau = slider(
-            widgets.FloatLogSlider,
-            value=1.0,
-            base=10,
-            min=np.log10(TAU_MIN),
-            max=1.0,
-            step=0.1,
-            readout_format=".3g",
-            description="tau",
-        )
-        self.tau_decay = slider(
-            widgets.FloatSlider,
-            value=0.99,
-            min=0.9,
-            max=1.0,
-            step=0.001,
-            readout_format=".3f",
-            description="tau decay",
-        )
-        self.alpha = slider(
-            widgets.FloatSlider, value=0.5, min=0.01, max=1.0, step=0.01, description="alpha"
-        )
-        self.gamma = slider(
-            widgets.FloatSlider,
-            value=DEFAULT_GAMMA,
-            min=0.5,
-            max=0.99,
-            step=0.01,
-            description="gamma",
-        )
-        self.episodes = slider(
-            widgets.IntSlider, value=episodes, min=50, max=3000, step=50, description="episodes"
-        )
-        self.runs = slider(widgets.IntSlider, value=runs, min=1, max=10, description="runs")
+        for name, (cls, options) in CONTROLS.items():
+            # One Layout each: display is toggled per slider.
+            slider = getattr(widgets, cls)(
+                description=name.replace("_", " "), continuous_update=False, style=style,
+                layout=widgets.Layout(width="360px"), **options,
+                **({"readout_format": READOUT_FORMATS[name]} if name in READOUT_FORMATS else {}),
+            )  # fmt: skip
+            setattr(self, name, slider)
+        self.episodes.value, self.runs.value = episodes, runs
         self.seed = widgets.BoundedIntText(
-            value=seed, min=0, max=2**31 - 1, description="seed", style=style
+            value=int(seed), min=0, max=2**31 - 1, description="seed", style=style
         )
         self.retrain_button = widgets.Button(description="retrain", icon="refresh")
         self._make_readouts()
-        self.plot = FigureImage(figsize=(13.0, 4.2), dpi=dpi)
-        fig = self.plot.figure
-        self._ax_curve, self._ax_policy, self._ax_path = fig.subplots(
-            1, 3, gridspec_kw={"width_ratios": [1.5, 1, 1]}
-        )
-        self._ax_explore = self._ax_curve.twinx()
+        self.claims_view = widgets.HTML()
+        self.claims_view.add_class("mqteach-claims")
+        self._make_figure(dpi)
         self._holding = False
         self._debouncer = Debouncer(self._retrain, delay=debounce)
-        controls = [self.epsilon, self.epsilon_decay, self.tau, self.tau_decay, self.alpha]
-        controls += [self.gamma, self.episodes, self.runs, self.seed]
-        for w in controls:
-            w.observe(self._changed, "value")
+        for name in (*CONTROLS, "seed"):
+            getattr(self, name).observe(self._changed, "value")
         self.strategy.observe(self._strategy_changed, "value")
         self.retrain_button.on_click(lambda _b: self._debouncer.request())
         left = widgets.VBox([self.strategy, self.epsilon, self.epsilon_decay, self.tau])
@@ -187,17 +166,19 @@ class ExplorationLab(LiveWidget):
             [
                 widgets.HBox([left, right, extra]),
                 widgets.HBox([self.value_label, self.readout]),
+                self.claims_view,
                 self.message,
                 self.plot.widget,
             ]
         )
         self.widget.add_class("mqteach-exploration-lab")
         self._apply_preset(strategy)
-        self._map_artists = None
         self._debouncer.run_now()
 
     # --------------------------------------------------------------- readouts
     results = shown("_results")
+    summary = shown("_summary")
+    claims = shown("_claims")
     mean_steps_last = shown("_mean_steps_last")
     agreement = shown("_agreement")
     learned_sof = shown("_learned_sof")
@@ -254,8 +235,6 @@ class ExplorationLab(LiveWidget):
     # --------------------------------------------------------------- training
     def _optimal(self, gamma: float):
         """The DP reference for this gamma (cached): solution, expected steps, path."""
-        from ..experiment import expected_steps
-
         if gamma not in self._optimal_cache:
             sol = value_iteration(self.mdp, self.weights, gamma)
             steps = expected_steps(self.mdp, sol.policy)
@@ -263,7 +242,6 @@ class ExplorationLab(LiveWidget):
         return self._optimal_cache[gamma]
 
     def _retrain(self) -> None:
-        from ..experiment import policy_agreement
         from ..learner import train
 
         self._results = None
@@ -277,24 +255,29 @@ class ExplorationLab(LiveWidget):
         except Exception as err:  # never crash the kernel from a slider: say why
             self._fail(err)
             return
-        self._error = ""
-        mdp = self.mdp
-        first = results[0]
-        cells = self.grid.reachable & ~mdp.terminal
-        self._agreement = policy_agreement(first.greedy_actions(), optimal.optimal_actions, cells)
+        self._measure(results, optimal, opt_steps)
         steps = np.array([r.steps for r in results])
-        self._mean_steps_last = float(steps[:, -LAST:].mean())
+        self._draw(results, steps, optimal, opt_steps, opt_path, self._path)
+        self._show_numbers(results[0], opt_steps, steps.shape[1])
+
+    def _measure(self, results, optimal, opt_steps) -> None:
+        """The experiment's summary of these runs, and the claims decided on it."""
+        name = self.strategy.value
+        runs = [summarise_run(self.mdp, r, optimal, self._cells, LAST) for r in results]
+        self._summary = summarise_strategy(name, runs, opt_steps)
+        self._claims = evaluate_claims({name: self._summary})
+        self._error = ""
+        self._agreement = runs[0].agreement
+        self._mean_steps_last = self._summary.mean_steps_last
         self._optimal_steps = float(opt_steps)
-        w = self.weights
-        learned_v = mdp.start_distribution @ policy_evaluation(mdp, first.policy, args["gamma"])
-        self._learned_sof = float(w @ learned_v)
-        self._optimal_sof = float(w @ optimal.start_value(mdp))
-        self._path = most_likely_path(mdp, first.policy)
+        self._learned_sof = float(self.weights @ runs[0].start_value)
+        self._optimal_sof = float(self.weights @ optimal.start_value(self.mdp))
+        self._path = runs[0].path
         self._results = results
-        reaches = bool(mdp.terminal[self._path[-1]])
-        self._draw(results, steps, optimal, opt_steps, opt_path)
+
+    def _show_numbers(self, first, opt_steps: float, episodes: int) -> None:
         self.value_label.value = number_html(
-            f"mean steps, last {min(LAST, steps.shape[1])} episodes", self._mean_steps_last, ".2f"
+            f"mean steps, last {min(LAST, episodes)} episodes", self._mean_steps_last, ".2f"
         )
         self.readout.value = (
             f"&nbsp;&nbsp;optimal expected steps {opt_steps:.2f}; greedy policy optimal in "
@@ -302,6 +285,11 @@ class ExplorationLab(LiveWidget):
             f"{self._learned_sof:.3f}, optimal {self._optimal_sof:.3f}; collisions in the "
             f"last episode {int(first.collisions[-1])}"
         )
+        self.claims_view.value = "The paper's claims, with these settings: " + "; ".join(
+            f"<b>{'holds' if c.holds else 'does not hold'}</b>: {c.claim} ({c.measured})"
+            for c in self._claims
+        )
+        reaches = bool(self.mdp.terminal[self._path[-1]])
         self.message.value = (
             ""
             if reaches
@@ -314,6 +302,7 @@ class ExplorationLab(LiveWidget):
 
     def _fail(self, err: Exception) -> None:
         self._error = f"{type(err).__name__}: {err}"
+        self._summary, self._claims = None, []
         name = self.strategy.value
         hint = (
             " Fitness-proportionate selection needs fitness >= 0, but every reward here is "
@@ -323,135 +312,5 @@ class ExplorationLab(LiveWidget):
             else ""
         )
         self.message.value = message_html(f"{name} could not train: {err}.{hint}", "error")
-        self.value_label.value = ""
-        self.readout.value = ""
-        self._clear_curves()
-        self._ax_explore.set_axis_off()
-        self._ax_curve.set_axis_off()
-        self._ax_curve.text(
-            0.5,
-            0.5,
-            f"{name}: no result\n(see the message)",
-            ha="center",
-            va="center",
-            transform=self._ax_curve.transAxes,
-        )
-        if self._map_artists is not None:
-            for a in self._map_artists():
-                a.set_visible(False)
-            self._legend.set_visible(False)
-            self._ax_policy.set_title("", fontsize=9)
-        self.plot.blit()
-
-    def _clear_curves(self) -> None:
-        self._ax_curve.clear()
-        self._ax_explore.clear()
-        # Clearing resets what twinx set up: a transparent patch, ticks on the right.
-        twin = self._ax_explore
-        twin.patch.set_visible(False)
-        twin.yaxis.tick_right()
-        twin.yaxis.set_label_position("right")
-        twin.xaxis.set_visible(False)
-
-    # The two map panels keep their map, grid and ticks as a stored background;
-    # only the arrows, the red marks, the paths, the legend, the titles and the
-    # whole learning-curve panel are drawn again on each retrain.
-    def _build_maps(self, optimal, opt_path) -> None:
-        grid = self.grid
-        start = np.array([grid.state_of[grid.start]])
-        plotting.plot_map(grid, ax=self._ax_policy, drift=False)
-        plotting.plot_policy(
-            grid,
-            np.zeros(grid.n_states, dtype=np.int64),
-            ax=self._ax_policy,
-            optimal=optimal.optimal_actions,
-        )
-        self._arrows = find(self._ax_policy, "policy")
-        self._marks = find(self._ax_policy, "policy-wrong")
-        plotting.plot_map(grid, ax=self._ax_path)
-        plotting.plot_paths(grid, {"learned": start, "optimal": opt_path}, ax=self._ax_path)
-        self._lines = [find(self._ax_path, "path:learned"), find(self._ax_path, "path:optimal")]
-        self._ends = [a for a in self._ax_path.lines if a.get_gid() is None][-2:]
-        self._ax_path.set_title("most likely paths", fontsize=9)
-        self._ax_policy.set_title("a title of typical height", fontsize=9)
-        self._ax_curve.set_title("a title of typical height", fontsize=9)
-        self._ax_curve.set_xlabel("episode")
-        self._ax_curve.set_ylabel("steps per episode")
-        self._ax_explore.set_ylabel("tau")
-        self.plot.figure.get_layout_engine().set(w_pad=0.08, wspace=0.05)
-        self.plot.layout_once()
-        self._legend = self._ax_path.get_legend()
-        self.plot.freeze(self._dynamic_artists())
-        self._map_artists = lambda: [self._arrows, self._marks, *self._lines, *self._ends]
-
-    def _dynamic_artists(self):
-        return [
-            self._ax_curve,
-            self._ax_explore,
-            self._arrows,
-            self._marks,
-            self._ax_policy.title,
-            *self._lines,
-            *self._ends,
-            self._legend,
-        ]
-
-    def _draw(self, results, steps, optimal, opt_steps, opt_path) -> None:
-        grid, name = self.grid, self.strategy.value
-        if self._map_artists is None:
-            self._build_maps(optimal, opt_path)
-        self._clear_curves()
-        self._ax_curve.set_axis_on()
-        plotting.plot_learning_curves(
-            {name: steps}, ax=self._ax_curve, optimal=opt_steps if np.isfinite(opt_steps) else None
-        )
-        self._ax_curve.set_yscale("log")
-        explore = results[0].exploration
-        self._ax_explore.set_axis_on()
-        if np.isfinite(explore).any():
-            param = "tau" if name == "softmax" else "epsilon"
-            self._ax_explore.plot(
-                np.arange(1, len(explore) + 1), explore, ":", color="#555555", label=param
-            )
-            self._ax_explore.set_ylabel(param, color="#555555")
-            if name == "softmax":
-                self._ax_explore.set_yscale("log")
-            else:
-                self._ax_explore.set_ylim(0.0, max(1.1 * float(np.nanmax(explore)), 1e-3))
-        else:
-            self._ax_explore.set_yticks([])
-        self._ax_curve.set_title(f"{name}: steps per episode", fontsize=9)
-        # The policy panel: arrows along run 1's greedy actions, red where not optimal.
-        policy = results[0].policy
-        states, _, uv = plotting.policy_arrows(grid, policy)
-        wrong = plotting.wrong_states(grid, policy, optimal.optimal_actions)
-        self._arrows.set_UVC(uv[:, 0], uv[:, 1])
-        self._arrows.set_facecolor(
-            np.where(wrong[states], plotting.WRONG_COLOR, plotting.ARROW_COLOR).tolist()
-        )
-        self._marks.set_verts(plotting.cell_squares(grid, np.flatnonzero(wrong)))
-        self._ax_policy.set_title(
-            f"greedy policy of run 1: {int(wrong.sum())} of {len(states)} cells not optimal (red)",
-            fontsize=9,
-        )
-        # The path panel: the learned and the optimal most likely paths, a new legend.
-        paths = {name: self._path, "optimal": opt_path}
-        colors = plotting.colors_for(paths)
-        for i, ((label, path), line, end) in enumerate(
-            zip(paths.items(), self._lines, self._ends, strict=True)
-        ):
-            xy = plotting.path_xy(grid, path) + plotting.path_shift(i, len(paths))
-            line.set_data(xy[:, 0], xy[:, 1])
-            end.set_data([xy[-1, 0]], [xy[-1, 1]])
-            line.set_color(colors[label])
-            end.set_color(colors[label])
-            line.set_label(f"{label} ({len(xy) - 1} steps)")
-            line.set_gid(f"path:{label}")
-        for a in self._map_artists():
-            a.set_visible(True)
-        self._legend.remove()
-        self._legend = self._ax_path.legend(
-            handles=self._lines, loc="upper right", fontsize=7, framealpha=0.85
-        )
-        self.plot.set_dynamic(self._dynamic_artists())
-        self.plot.blit()
+        self.value_label.value = self.readout.value = self.claims_view.value = ""
+        self._draw_failure(name)

@@ -17,6 +17,7 @@ from .._checks import check_gamma, check_probability
 from ..actions import ARROWS_8
 from ..dp import DEFAULT_GAMMA, value_iteration
 from ..gridworld import GridWorld
+from ..measures import as_mdp
 from ..paths import most_likely_path
 from ._common import (
     Debouncer,
@@ -201,7 +202,7 @@ class MapEditor(SafetyWeight, LiveWidget):
     def _solve_and_draw(self) -> None:
         grid = self._grid
         try:
-            self._mdp = mdp = grid.to_mdp()
+            self._mdp = mdp = as_mdp(grid)
             sol = value_iteration(mdp, self.weights, self.gamma)
         except Exception as err:  # never crash the kernel from a click: say why
             self.message.value = message_html(f"could not solve this map: {err}", "error")

@@ -1,5 +1,6 @@
 """The weights explorer: slide the synthetic objective's weight and watch the exact
-optimum move: its policy, its path, its values and its point on the Pareto front.
+optimum move: its policy, its path, its values and its point on the convex coverage
+set (the part of the Pareto front a weighted sum reaches).
 
 With weights w = (1 - w_safety, w_safety) the synthetic objective is
 SOF(r) = w . r, and value iteration (:func:`mqteach.value_iteration`) gives the
@@ -13,6 +14,7 @@ from .. import plotting
 from .._checks import check_gamma, check_probability
 from ..dp import DEFAULT_GAMMA, value_iteration
 from ..gridworld import GridWorld
+from ..measures import as_mdp
 from ..pareto import pareto_front
 from ..paths import most_likely_path
 from ..rewards import OBJECTIVES
@@ -36,7 +38,7 @@ class WeightsExplorer(SafetyWeight, LiveWidget):
 
     Shows, for the weights (1 - w, w): the optimal policy's arrows and its most
     likely path on the map, a value heatmap (scalarised, or one objective), and
-    the Pareto front with the point this weighting picks and its line of equal
+    the convex coverage set with the point this weighting picks and its line of equal
     SOF. Display it as a notebook cell's value (or ``display(explorer)``).
 
     Args:
@@ -63,7 +65,7 @@ class WeightsExplorer(SafetyWeight, LiveWidget):
 
         grid = grid_or_default(grid)
         self.grid = grid
-        self.mdp = grid.to_mdp()
+        self.mdp = as_mdp(grid)
         self.gamma = check_gamma(gamma)
         self.front = pareto_front(self.mdp, self.gamma)
         safety_weight = check_probability("safety_weight", safety_weight)
@@ -103,7 +105,7 @@ class WeightsExplorer(SafetyWeight, LiveWidget):
     solution = shown("_solution", "the value-iteration Solution on show")
     start_value = shown("_start_value", "(m,) expected vector return from the start")
     path = shown("_path", "the most likely path of the optimal policy (states)")
-    front_index = shown("_front_index", "the Pareto point optimal for the weights")
+    front_index = shown("_front_index", "the CCS point optimal for the weights")
 
     @property
     def start_sof(self) -> float:
@@ -204,7 +206,7 @@ class WeightsExplorer(SafetyWeight, LiveWidget):
         xs, ys = plotting.pareto_isoline(self.front.values, w, self._ax_front.get_xlim())
         self._isoline.set_data(xs, ys)
         self._ax_front.set_title(
-            f"Pareto front: point {self._front_index + 1} of {len(self.front)} is optimal",
+            f"convex coverage set: point {self._front_index + 1} of {len(self.front)} is optimal",
             fontsize=9,
         )
         self.plot.blit()
