@@ -28,11 +28,12 @@ except ImportError:  # the same contract, uncached, until the model side provide
         raise TypeError(f"model must be a GridWorld or an MOMDP, got {type(model).__name__}")
 
 
-def transition_matrix(mdp: MOMDP, policy):
+def transition_matrix(mdp: MOMDP, policy, stop_at_terminal: bool = False):
     """(S, S) sparse ``P_pi[s, s'] = sum_a pi(a|s) P(s'|s, a)`` from the outcomes.
 
-    ``policy``: (S,) actions or (S, A) probabilities. Rows of terminal states are
-    kept (the episode ends there; callers that need it zero them).
+    ``policy``: (S,) actions or (S, A) probabilities. ``stop_at_terminal``: give
+    terminal states no successors (the episode ends there); else their rows are the
+    model's (ignored by every algorithm).
     """
     import scipy.sparse as sp
 
@@ -40,31 +41,32 @@ def transition_matrix(mdp: MOMDP, policy):
     S, A, K = out.next_state.shape
     pi = policy_matrix(policy, S, A)
     weight = pi[:, :, None] * out.prob  # (S, A, K): pi(a|s) P(k|s, a)
+    if stop_at_terminal:
+        weight[mdp.terminal] = 0.0
     rows = np.broadcast_to(np.arange(S)[:, None, None], weight.shape)
     keep = weight > 0
-    return sp.csr_matrix(
-        (weight[keep], (rows[keep], out.next_state[keep])), shape=(S, S)
-    )  # duplicates (two outcomes to one state) are summed
+    # Two outcomes that enter one state are summed by the conversion to CSR.
+    return sp.csr_matrix((weight[keep], (rows[keep], out.next_state[keep])), shape=(S, S))
 
 
 def reachable_from(support, sources) -> np.ndarray:
     """(S,) bool: the states reached from the ``sources`` (S,) bool along the edges
     (nonzero entries) of the sparse ``support`` (S, S), the sources included: the
-    closure of a graph, by one breadth-first search."""
+    closure of a graph, by one breadth-first search (from an extra node S with an
+    edge to every source)."""
     import scipy.sparse as sp
     from scipy.sparse.csgraph import breadth_first_order
 
-    S = support.shape[0]
+    g = sp.csr_matrix(support)
+    S = g.shape[0]
     src = np.flatnonzero(sources)
     if len(src) == 0:
         return np.zeros(S, dtype=bool)
-    # One extra node S with an edge to every source: one search reaches them all.
-    hub = sp.csr_matrix((np.ones(len(src)), (np.zeros(len(src), dtype=np.int64), src)), (1, S))
-    g = sp.vstack(
-        [sp.hstack([support, sp.csr_matrix((S, 1))]), sp.hstack([hub, sp.csr_matrix((1, 1))])]
-    )
+    indptr = np.append(g.indptr, g.indptr[-1] + len(src))
+    indices = np.concatenate([g.indices, src])
+    hub = sp.csr_matrix((np.ones(len(indices)), indices, indptr), shape=(S + 1, S + 1))
     seen = np.zeros(S + 1, dtype=bool)
-    seen[breadth_first_order(g.tocsr(), S, directed=True, return_predecessors=False)] = True
+    seen[breadth_first_order(hub, S, directed=True, return_predecessors=False)] = True
     return seen[:S]
 
 
@@ -88,21 +90,19 @@ def expected_steps(mdp: MOMDP, policy, start: int | None = None) -> float:
     import scipy.sparse as sp
     from scipy.sparse.linalg import spsolve
 
-    # The episode ends on entering a terminal state: no edges out of one.
-    P = (sp.diags((~mdp.terminal).astype(float)) @ transition_matrix(mdp, policy)).tocsr()
-    P.eliminate_zeros()
+    P = transition_matrix(mdp, policy, stop_at_terminal=True)
     S = mdp.n_states
     starts = mdp.start_distribution if start is None else np.eye(S)[int(start)]
     seen = reachable_from(P, starts > 0)
     # States from which a terminal state can be reached: the closure of the reversed graph.
-    arrives = reachable_from(P.T.tocsr(), mdp.terminal)
+    arrives = reachable_from(P.T, mdp.terminal)
     if not arrives[seen].all():
         return float("inf")
     live = np.flatnonzero(seen & ~mdp.terminal)
     x = np.zeros(S)
     if len(live):
-        sub = P[live][:, live]
-        x[live] = spsolve((sp.identity(len(live), format="csc") - sub).tocsc(), np.ones(len(live)))
+        A = sp.identity(len(live), format="csc") - P[live][:, live].tocsc()
+        x[live] = spsolve(A, np.ones(len(live)))
     return float(starts @ x)
 
 

@@ -199,7 +199,7 @@ def corner_weights(values: np.ndarray, m: int) -> list[np.ndarray]:
     values = np.asarray(values, dtype=float).reshape(-1, m)
     if len(values) < 2 or m == 1:
         return list(np.eye(m))
-    from scipy.spatial import HalfspaceIntersection
+    from scipy.spatial import HalfspaceIntersection, QhullError
 
     # Shift and scale the values (z moves with them, w does not) for Qhull's precision.
     span = float(values.max() - values.min()) or 1.0
@@ -214,7 +214,11 @@ def corner_weights(values: np.ndarray, m: int) -> list[np.ndarray]:
     rows.append(np.concatenate([np.zeros(d), [1.0, -z_max]])[None])
     w0 = np.full(d, 1.0 / m)
     z0 = 0.5 * (float(np.max(v[:, :d] @ w0 + v[:, d] * (1.0 / m))) + z_max)
-    hs = HalfspaceIntersection(np.vstack(rows), np.concatenate([w0, [z0]]))
+    halfspaces, inside = np.vstack(rows), np.concatenate([w0, [z0]])
+    try:
+        hs = HalfspaceIntersection(halfspaces, inside)
+    except QhullError:  # a precision failure on near-parallel faces: joggle the input
+        hs = HalfspaceIntersection(halfspaces, inside, qhull_options="QJ")
     pts = hs.intersections
     pts = pts[pts[:, d] < z_max - 0.5]  # the lower surface only
     w = np.column_stack([pts[:, :d], 1.0 - pts[:, :d].sum(axis=1)])

@@ -46,7 +46,8 @@ class RunSummary:
         collision_free: it reaches the goal and none of its moves collides.
         agreement: the share of ``cells`` where every greedy action is optimal.
         greedy_expected_steps: the exact expected steps of the final greedy policy.
-        start_value: (m,) the exact expected vector return of that policy from the start.
+        start_value: (m,) the exact expected vector return of that policy from the start
+            (None unless asked for: a linear solve per run).
         mean_steps_first, mean_steps_last: mean steps of the first and the last
             ``window`` episodes of training.
         window: the episodes in each of those windows (at most the run's length).
@@ -60,7 +61,7 @@ class RunSummary:
     collision_free: bool
     agreement: float
     greedy_expected_steps: float
-    start_value: np.ndarray
+    start_value: np.ndarray | None
     mean_steps_first: float
     mean_steps_last: float
     window: int
@@ -76,11 +77,17 @@ class RunSummary:
 
 
 def summarise_run(
-    mdp: MOMDP, result: TrainResult, optimal: Solution, cells, window: int = LAST
+    mdp: MOMDP,
+    result: TrainResult,
+    optimal: Solution,
+    cells,
+    window: int = LAST,
+    start_value: bool = False,
 ) -> RunSummary:
     """The numbers of one run against the exact ``optimal`` solution (same weights and
-    gamma): its final greedy policy's path, agreement over ``cells`` (S,) bool,
-    expected steps and exact start value, and its first and last ``window`` episodes."""
+    gamma): its final greedy policy's path, agreement over ``cells`` (S,) bool and
+    expected steps, its first and last ``window`` episodes, and with ``start_value``
+    the policy's exact vector value at the start (discounted by ``optimal.gamma``)."""
     window = min(check_positive_int("window", window), len(result.steps))
     policy = result.policy
     path = most_likely_path(mdp, policy)
@@ -92,7 +99,11 @@ def summarise_run(
         collision_free=reaches and path_collisions(mdp, policy, path) == 0,
         agreement=policy_agreement(result.greedy_actions(), optimal.optimal_actions, cells),
         greedy_expected_steps=expected_steps(mdp, policy),
-        start_value=mdp.start_distribution @ policy_evaluation(mdp, policy, optimal.gamma),
+        start_value=(
+            mdp.start_distribution @ policy_evaluation(mdp, policy, optimal.gamma)
+            if start_value
+            else None
+        ),
         mean_steps_first=float(np.mean(result.steps[:window])),
         mean_steps_last=float(np.mean(result.steps[-window:])),
         window=window,

@@ -246,8 +246,7 @@ def test_run_summaries_are_what_the_summary_aggregates(small):
                 r.greedy_actions(), opt.optimal_actions, small.cells
             )
             np.testing.assert_array_equal(run.path, mqteach.most_likely_path(small.mdp, r.policy))
-            v = small.mdp.start_distribution @ mqteach.policy_evaluation(small.mdp, r.policy)
-            np.testing.assert_allclose(run.start_value, v)
+            assert run.start_value is None  # a linear solve per run: only when asked
             assert run.mean_steps_last == pytest.approx(r.steps[-200:].mean())
             assert run.coverage is None  # no visits recorded
         assert row.optimal_share == pytest.approx(np.mean([x.agreement for x in runs]))
@@ -269,7 +268,9 @@ def test_coverage_enters_the_summary_when_visits_were_recorded(small):
     stub = SimpleNamespace(
         policy=r.policy, steps=r.steps, greedy_actions=r.greedy_actions, visits=visits
     )
-    run = summarise_run(small.mdp, stub, small.optimal, small.cells, window=50)
+    run = summarise_run(small.mdp, stub, small.optimal, small.cells, window=50, start_value=True)
+    v = small.mdp.start_distribution @ mqteach.policy_evaluation(small.mdp, r.policy)
+    np.testing.assert_allclose(run.start_value, v)
     assert run.coverage == pytest.approx((len(live) // 4) / len(live))
     assert run.window == 50 and run.mean_steps_first == pytest.approx(r.steps[:50].mean())
     row = summarise_strategy("softmax", [run, run], small.optimal_steps)

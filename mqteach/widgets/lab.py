@@ -263,7 +263,10 @@ class ExplorationLab(LabDrawing, LiveWidget):
     def _measure(self, results, optimal, opt_steps) -> None:
         """The experiment's summary of these runs, and the claims decided on it."""
         name = self.strategy.value
-        runs = [summarise_run(self.mdp, r, optimal, self._cells, LAST) for r in results]
+        runs = [
+            summarise_run(self.mdp, r, optimal, self._cells, LAST, start_value=i == 0)
+            for i, r in enumerate(results)
+        ]  # run 0's value: the SOF readout
         self._summary = summarise_strategy(name, runs, opt_steps)
         self._claims = evaluate_claims({name: self._summary})
         self._error = ""
