@@ -94,6 +94,10 @@ class ExperimentResult:
             f"states={self.mdp.n_states}, optimal steps={self.optimal_steps:.2f})"
         )[:199]
 
+    def _repr_markdown_(self) -> str:
+        """In a notebook: the summary and the claims tables (see :meth:`claims_markdown`)."""
+        return f"`{self!r}`\n\n" + self.claims_markdown()
+
     @property
     def strategies(self) -> tuple[str, ...]:
         return tuple(self.results)

@@ -235,6 +235,8 @@ def test_repr_is_one_short_line(small):
     assert "\n" not in text and len(text) < 200
     assert text.startswith("ExperimentResult(epsilon-greedy, adaptive-epsilon, softmax; runs=3")
     assert "episodes=400" in text and "optimal steps=37.00" in text
+    md = small._repr_markdown_()  # a notebook shows the tables
+    assert md.startswith(f"`{text}`") and md.endswith(small.claims_markdown())
 
 
 def test_run_summaries_are_what_the_summary_aggregates(small):

@@ -234,3 +234,15 @@ def test_policy_values_and_pareto_mask():
     assert len(np.unique(values, axis=0)) == 4  # the goal's and unused banks' actions do not matter
     mask = pareto_mask(np.array([[0, 1], [1, 0], [0.4, 0.4], [0, 0.5], [1, 0]]))
     np.testing.assert_array_equal(mask, [True, True, True, False, True])
+
+
+def test_a_mixture_of_ford_and_around_dominates_the_edge_route():
+    # The caveat of maps/concave.py: the hidden route is Pareto-optimal among
+    # deterministic policies only; fording 2/3 of the time is as short and safer.
+    mdp, gamma = maps.concave_front(), 0.95
+    pi = np.zeros((4, 2))
+    pi[[0, 2, 3], 0] = 1.0  # start: north; south bank and goal: unused
+    pi[1] = [2 / 3, 1 / 3]
+    mixed = mdp.start_distribution @ mqteach.policy_evaluation(mdp, pi, gamma)
+    edge = maps.concave_route_values(gamma)["edge"]
+    assert mixed[0] == pytest.approx(edge[0]) and mixed[1] > edge[1] + 0.1
