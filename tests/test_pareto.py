@@ -193,8 +193,10 @@ def test_max_points_and_tol():
 
 
 def test_pareto_front_accepts_a_grid_and_refuses_other_things():
-    grid = maps.wei_ni_2019()
-    np.testing.assert_allclose(pareto_front(grid).values, pareto_front(grid.to_mdp()).values)
+    grid = mqteach.GridWorld.from_ascii("S..1\n.#2.\n..1G", actions=8)
+    front = pareto_front(grid)
+    assert len(front) >= 2  # through the danger, or around it
+    np.testing.assert_allclose(front.values, pareto_front(grid.to_mdp()).values)
     with pytest.raises(TypeError, match="GridWorld or an MOMDP"):
         pareto_front("map")
 
