@@ -19,12 +19,13 @@ from functools import cached_property
 
 import numpy as np
 
+from . import reach
 from ._checks import _show, check_positive_int
 from .claims import NEARLY_EVERY_CELL, SETTLE_TOL, Claim
 from .dp import DEFAULT_GAMMA, Solution, value_iteration
 from .gridworld import GridWorld
 from .learner import DEFAULT_ALPHA, DEFAULT_EPISODES, DEFAULT_WEIGHTS, TrainResult, train
-from .measures import as_mdp, expected_steps, path_collisions, reachable_states
+from .measures import expected_steps, path_collisions
 from .metrics import (
     NEAR_FAR_BINS,
     agreement_by_distance,
@@ -32,7 +33,7 @@ from .metrics import (
     policy_agreement,
     visit_coverage,
 )
-from .momdp import MOMDP
+from .momdp import MOMDP, as_mdp
 from .paths import most_likely_path
 from .strategies import PAPER_STRATEGIES, make_strategy
 from .summary import (
@@ -126,7 +127,7 @@ class ExperimentResult:
     def cells(self) -> np.ndarray:
         """(S,) the cells the policy share is counted over: reachable from the start
         (under some sequence of actions and currents), not terminal."""
-        return reachable_states(self.mdp) & ~self.mdp.terminal
+        return reach.reachable(self.mdp) & ~self.mdp.terminal
 
     @cached_property
     def run_summaries(self) -> dict[str, list[RunSummary]]:
@@ -247,8 +248,8 @@ def _strategy_list(strategies) -> list:
 
 
 def _reachable(mdp: MOMDP) -> np.ndarray:
-    """Kept for old imports: :func:`mqteach.measures.reachable_states`."""
-    return reachable_states(mdp)
+    """Kept for old imports: :func:`mqteach.reach.reachable`."""
+    return reach.reachable(mdp)
 
 
 __all__ = [

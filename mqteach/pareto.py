@@ -28,9 +28,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import reach
 from ._checks import _show, check_gamma, check_nonnegative, check_positive_int
 from .dp import DEFAULT_GAMMA, value_iteration
-from .momdp import MOMDP
+from .momdp import MOMDP, as_mdp
 
 DEFAULT_TOL = 1e-7  # relative: an improvement counts if it exceeds tol * max(1, |u(w)|)
 DEFAULT_MAX_POINTS = 1000
@@ -132,9 +133,7 @@ def pareto_front(
             when the set grows beyond this many points.
         progress: show a tqdm bar of the scalarised MDPs solved.
     """
-    from .measures import as_mdp
-
-    mdp = _model(model, as_mdp)
+    mdp = _model(model)
     gamma = check_gamma(gamma)
     tol = check_nonnegative("tol", tol)
     max_points = check_positive_int("max_points", max_points)
@@ -243,12 +242,11 @@ def policy_values(
         ValueError: more than ``max_policies`` policies (the model is not tiny).
     """
     from .dp import policy_evaluation
-    from .measures import as_mdp, reachable_states
 
-    mdp = _model(model, as_mdp)
+    mdp = _model(model)
     gamma = check_gamma(gamma)
     max_policies = check_positive_int("max_policies", max_policies)
-    live = np.flatnonzero(reachable_states(mdp) & ~mdp.terminal)
+    live = np.flatnonzero(reach.reachable(mdp) & ~mdp.terminal)
     count = mdp.n_actions ** len(live)
     if count > max_policies:
         raise ValueError(
@@ -284,9 +282,7 @@ def deterministic_front(
     coverage set (:func:`pareto_front`) misses, and a linear synthetic objective with
     them (``front.supported`` is False there).
     """
-    from .measures import as_mdp
-
-    mdp = _model(model, as_mdp)
+    mdp = _model(model)
     values, policies = policy_values(mdp, gamma, max_policies)
     idx = np.flatnonzero(pareto_mask(values))
     _, first = np.unique(np.round(values[idx], 10), axis=0, return_index=True)
@@ -353,7 +349,7 @@ def _best_margin(v: np.ndarray, others: np.ndarray) -> tuple[float, np.ndarray]:
     return float(-res.fun), res.x[:m]
 
 
-def _model(model, as_mdp) -> MOMDP:
+def _model(model) -> MOMDP:
     try:
         return as_mdp(model)
     except TypeError:

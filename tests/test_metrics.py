@@ -5,24 +5,8 @@ import pytest
 
 import mqteach
 from mqteach import maps
-from mqteach.measures import (
-    expected_steps,
-    reachable_from,
-    reachable_states,
-    transition_matrix,
-)
+from mqteach.measures import expected_steps
 from mqteach.metrics import visit_coverage
-
-
-def test_transition_matrix_is_the_dense_one():
-    grid = maps.wei_ni_2019()
-    mdp = grid.to_mdp()
-    pi = mqteach.value_iteration(mdp, (0.5, 0.5)).policy
-    P = transition_matrix(mdp, pi).toarray()
-    np.testing.assert_allclose(P, mdp.P[np.arange(mdp.n_states), pi])
-    np.testing.assert_allclose(P.sum(axis=1), 1.0)
-    uniform = np.full((mdp.n_states, mdp.n_actions), 1 / mdp.n_actions)
-    np.testing.assert_allclose(transition_matrix(mdp, uniform).toarray(), mdp.P.mean(axis=1))
 
 
 def test_expected_steps_equal_a_dense_solve_on_the_default_map():
@@ -38,16 +22,6 @@ def test_expected_steps_equal_a_dense_solve_on_the_default_map():
         x[grid.state_of[5, 5]]
     )
     assert expected_steps(mdp, pi) == pytest.approx(37.0)  # the README's number
-
-
-def test_reachable_states_and_closure():
-    grid = maps.wei_ni_2019()
-    np.testing.assert_array_equal(reachable_states(grid.to_mdp()), grid.reachable)
-    import scipy.sparse as sp
-
-    chain = sp.csr_matrix(np.eye(4, k=1))  # 0 -> 1 -> 2 -> 3
-    np.testing.assert_array_equal(reachable_from(chain, [False, True, False, False]), [0, 1, 1, 1])
-    np.testing.assert_array_equal(reachable_from(chain, np.zeros(4, bool)), [0, 0, 0, 0])
 
 
 def test_visit_coverage():

@@ -92,7 +92,7 @@ def test_weight_intervals_partition_the_weights_and_match_best_for():
 # ------------------------------------------------------------- any number of objectives
 def test_one_objective_gives_one_point():
     grid = maps.wei_ni_2019()
-    mdp = maps.with_objective(grid, -np.ones((grid.n_states, grid.n_actions)), "time")
+    mdp = grid.mdp.with_objective("time", -np.ones((grid.n_states, grid.n_actions)))
     single = MOMDP(mdp.P, mdp.R[..., 2:], mdp.terminal, mdp.start, ("time",))
     front = pareto_front(single)
     assert len(front) == 1 and front.values.shape == (1, 1)
@@ -158,8 +158,8 @@ def test_fruit_tree_front_is_every_leaf(depth):
 
 def test_three_objectives_on_the_default_map():
     grid = maps.wei_ni_2019()
-    mdp = maps.with_objective(grid, -np.ones((grid.n_states, grid.n_actions)), "time")
-    assert mdp.objectives == ("path", "safety", "time")
+    mdp = grid.mdp.with_objective("energy", mqteach.rewards.energy(grid))
+    assert mdp.objectives == ("path", "safety", "energy")
     front = pareto_front(mdp)
     assert len(front) > len(pareto_front(grid)) and front.complete
     for v, w, pi in zip(front.values[::7], front.weights[::7], front.policies[::7], strict=True):

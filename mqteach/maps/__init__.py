@@ -2,8 +2,8 @@
 each with its reference.
 
 * grids (:mod:`.grids`): Sutton and Barto's windy gridworld and the default map, a
-  reconstruction of Wei and Ni (2019), Figure 2(a); :func:`with_objective` adds an
-  objective to any model.
+  reconstruction of Wei and Ni (2019), Figure 2(a) (``grid.mdp.with_objective`` adds
+  an objective, e.g. :func:`mqteach.rewards.energy`).
 * :func:`deep_sea_treasure` (Vamplew et al. 2011; convex values of Yang et al. 2019):
   two objectives, its published front :data:`DST_CONVEX_FRONT_099`.
 * :func:`fruit_tree` (Yang et al. 2019): six objectives, every leaf on the convex
@@ -54,7 +54,6 @@ from .grids import (
     WINDY_OPTIMAL_STEPS,
     wei_ni_2019,
     windy_gridworld,
-    with_objective,
 )
 
 __all__ = [
@@ -91,5 +90,4 @@ __all__ = [
     "fruit_tree_front",
     "wei_ni_2019",
     "windy_gridworld",
-    "with_objective",
 ]

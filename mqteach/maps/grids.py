@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 
 from ..gridworld import GridWorld
-from ..momdp import MOMDP, Outcomes
 
 # Sutton and Barto (2018), Example 6.5, Windy Gridworld: 7 x 10, start (3, 0), goal (3, 7).
 WINDY_MAP = """
@@ -78,36 +77,3 @@ def wei_ni_2019(actions: int = 8, drift_prob: float = WEI_NI_DRIFT_PROB, **kwarg
     return GridWorld.from_ascii(
         WEI_NI_MAP, actions=actions, drift=drift, drift_prob=drift_prob, **kwargs
     )
-
-
-def with_objective(model, reward, name: str) -> MOMDP:
-    """The model with one more objective: ``reward`` (S, A) per state and action, or
-    (S, A, K) per outcome of ``model.outcomes``, appended as objective ``name``.
-
-    How a user adds, say, a time objective of -1 per move to the default map:
-    ``with_objective(grid, -np.ones((grid.n_states, grid.n_actions)), "time")``.
-    The terminal state's reward stays 0.
-    """
-    from ..measures import as_mdp
-
-    mdp = as_mdp(model)
-    out = mdp.outcomes
-    S, A, K = out.next_state.shape
-    r = np.asarray(reward, dtype=float)
-    if r.shape == (S, A):
-        r = np.broadcast_to(r[:, :, None], (S, A, K))
-    if r.shape != (S, A, K) or not np.all(np.isfinite(r)):
-        raise ValueError(
-            f"reward must be finite, of shape (S, A) = {(S, A)} or (S, A, K) = {(S, A, K)}, "
-            f"got shape {r.shape}"
-        )
-    r = np.where(mdp.terminal[:, None, None], 0.0, r)
-    if not isinstance(name, str) or not name or name in mdp.objectives:
-        raise ValueError(
-            f"name must be a new objective's name (not {mdp.objectives}), got {name!r}"
-        )
-    new = Outcomes(
-        out.next_state, out.prob, np.concatenate([out.reward, r[..., None]], axis=3), out.collision
-    )
-    R = np.einsum("sak,sakm->sam", new.prob, new.reward)
-    return MOMDP(mdp.P, R, mdp.terminal, mdp.start, (*mdp.objectives, name), outcomes=new)

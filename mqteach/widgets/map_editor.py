@@ -17,7 +17,7 @@ from .._checks import check_gamma, check_probability
 from ..actions import ARROWS_8
 from ..dp import DEFAULT_GAMMA, value_iteration
 from ..gridworld import GridWorld
-from ..measures import as_mdp
+from ..momdp import as_mdp
 from ..paths import most_likely_path
 from ._common import (
     Debouncer,

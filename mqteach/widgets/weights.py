@@ -14,7 +14,7 @@ from .. import plotting
 from .._checks import check_gamma, check_probability
 from ..dp import DEFAULT_GAMMA, value_iteration
 from ..gridworld import GridWorld
-from ..measures import as_mdp
+from ..momdp import as_mdp
 from ..pareto import pareto_front
 from ..paths import most_likely_path
 from ..rewards import OBJECTIVES
