@@ -33,7 +33,12 @@ from .momdp import MOMDP
 from .sof import sof
 
 DEFAULT_GAMMA = 0.95
-TIE_TOL = 1e-9
+# Actions whose scalarised Q is within TIE_TOL * max(1, |best|) of the best are ties.
+# It must sit above the rounding of the exact values (about cond * eps * |q|, under
+# 1e-13 relative for gamma <= 0.99) and below the real differences far from the
+# goal: at gamma 0.95 on a 200 x 200 map the goal is worth 20 gamma^398 = 3e-8 at the
+# start (1.5e-9 of |q| = 20), so 1e-9 there called "wander forever" optimal.
+TIE_TOL = 1e-11
 
 
 @dataclass(frozen=True, eq=False)

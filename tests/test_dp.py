@@ -181,3 +181,36 @@ def test_a_loose_tolerance_still_gives_the_exact_answer():
     assert loose.sweeps < exact.sweeps
     np.testing.assert_allclose(loose.V_vector, exact.V_vector, atol=1e-12)
     np.testing.assert_array_equal(loose.optimal_actions, exact.optimal_actions)
+
+
+def far_goal_chain(n: int = 30) -> MOMDP:
+    """States 0..n-1 then the terminal goal n. Action 0 stays (path -1, safe); action 1
+    moves on (path -1; the first move, out of state 0, costs 1 of safety). At gamma 0.5
+    the goal is worth 2 * 0.5^n at the start: 1.9e-9, a real but tiny difference, as the
+    goal of a 200 x 200 map is at gamma 0.95."""
+    S = n + 1
+    P, R = np.zeros((S, 2, S)), np.zeros((S, 2, 2))
+    for s in range(S):
+        P[s, 0, s] = 1.0
+        P[s, 1, min(s + 1, n)] = 1.0
+        R[s, :, 0] = -1.0
+    R[0, 1, 1] = -1.0
+    terminal = np.zeros(S, dtype=bool)
+    terminal[n] = True
+    return MOMDP(P, R, terminal, 0, ("path", "safety"))
+
+
+def test_a_far_goal_is_still_worth_reaching():
+    n, gamma = 30, 0.5
+    mdp = far_goal_chain(n)
+    sol = value_iteration(mdp, (1, 0), gamma)
+    # The path-optimal policy moves on everywhere: wandering is 1.9e-9 worse at the start.
+    assert (sol.policy[:n] == 1).all()
+    assert not sol.optimal_actions[:n, 0].any()
+    np.testing.assert_allclose(
+        sol.start_value(), [-(1 - gamma**n) / (1 - gamma), -1.0], rtol=0, atol=1e-15
+    )
+    assert sol.start_value()[0] > -1 / (1 - gamma)  # better than staying forever
+    # All weight on safety: staying is optimal in state 0, and only there does it matter.
+    safe = value_iteration(mdp, (0, 1), gamma)
+    assert safe.policy[0] == 0 and safe.optimal_actions[0].tolist() == [True, False]
