@@ -12,7 +12,9 @@ ch. 3): keep the points found so far, whose upper surface u(w) = max_v w . v is
 convex and piecewise linear. At every vertex ("corner weight") of u, solve the
 scalarised MDP exactly (:func:`mqteach.value_iteration`). V* - u is convex on each
 linear piece of u, so its maximum lies at a corner: if no corner improves on u by
-more than ``tol``, then V*(w) - u(w) <= tol for every w and the set is complete.
+more than ``tol`` times the largest return found (any objective, in the model's own
+units: the set does not change when the rewards are rescaled), then V*(w) - u(w) is
+within that for every w and the set is complete.
 
 The corners are the vertices of the polyhedron {(w, z): w in the simplex,
 z >= w . v for every point v}, found by half-space intersection (Qhull, through
@@ -33,7 +35,7 @@ from ._checks import _show, check_gamma, check_nonnegative, check_positive_int
 from .dp import DEFAULT_GAMMA, value_iteration
 from .momdp import MOMDP, as_mdp
 
-DEFAULT_TOL = 1e-7  # relative: an improvement counts if it exceeds tol * max(1, |u(w)|)
+DEFAULT_TOL = 1e-7  # relative: an improvement counts if it exceeds tol * the largest |return|
 DEFAULT_MAX_POINTS = 1000
 DEFAULT_MAX_POLICIES = 100_000  # enumeration of deterministic policies: tiny models only
 
@@ -126,9 +128,11 @@ def pareto_front(
     Args:
         model: a GridWorld or an MOMDP.
         gamma: the discount.
-        tol: the smallest improvement (relative to ``max(1, |u(w)|)``) that adds a point;
-            the result is then within that of V*(w) for every weight. A larger ``tol``
-            gives a smaller, approximate set on models with many near-equal trade-offs.
+        tol: the smallest improvement that adds a point, relative to the largest
+            absolute return found (over points and objectives; no absolute floor, so
+            rescaled rewards give the same set); the result is then within that of
+            V*(w) for every weight. A larger ``tol`` gives a smaller, approximate set on
+            models with many near-equal trade-offs.
         max_points: stop, with a :class:`FrontTooLargeWarning` and ``complete=False``,
             when the set grows beyond this many points.
         progress: show a tqdm bar of the scalarised MDPs solved.
@@ -155,7 +159,8 @@ def pareto_front(
             bar.update()
             v = start @ sol.V_vector
             top = max((float(w @ u) for u in values), default=-np.inf)
-            if w @ v > top + tol * max(1.0, abs(top) if np.isfinite(top) else 1.0):
+            scale = max((float(np.abs(u).max()) for u in values), default=0.0)
+            if w @ v > top + tol * scale:
                 values.append(v)
                 found.append((w, sol.policy))
                 if len(values) > max_points:
@@ -288,7 +293,7 @@ def deterministic_front(
     _, first = np.unique(np.round(values[idx], 10), axis=0, return_index=True)
     idx = idx[np.sort(first)]
     idx = idx[np.lexsort(values[idx].T[::-1])]
-    eps = 1e-10 * max(1.0, float(np.abs(values).max()))
+    eps = 1e-10 * float(np.abs(values).max())  # relative: no unit assumed
     weights = []
     for i in idx:
         margin, w = _best_margin(values[i], np.delete(values, i, axis=0))
@@ -313,7 +318,7 @@ def _minimal(values: np.ndarray) -> list[int]:
     """Indices of the points that are each the unique best for an open set of weights
     (so none is covered by the others, nor repeated): the minimal CCS among ``values``."""
     n = len(values)
-    eps = 1e-10 * max(1.0, float(np.abs(values).max(initial=0.0)))
+    eps = 1e-10 * float(np.abs(values).max(initial=0.0))  # relative: no unit assumed
     same = np.all(np.abs(values[:, None] - values[None]) <= eps, axis=2)  # (n, n)
     keep = []
     for i in range(n):
@@ -334,10 +339,16 @@ def _best_margin(v: np.ndarray, others: np.ndarray) -> tuple[float, np.ndarray]:
         return np.inf, np.full(m, 1.0 / m)
     from scipy.optimize import linprog
 
+    # The differences scaled to at most 1: the LP solver's tolerances are absolute
+    # (1e-7), and the margins that matter may be far smaller in the model's units.
+    diff = others - v
+    scale = float(np.abs(diff).max())
+    if scale == 0.0:
+        return 0.0, np.full(m, 1.0 / m)  # every other point equals v: tied everywhere
     # maximise t  s.t.  w . (u - v) + t <= 0 for every u,  sum w = 1,  w >= 0
     res = linprog(
         c=np.concatenate([np.zeros(m), [-1.0]]),
-        A_ub=np.column_stack([others - v, np.ones(len(others))]),
+        A_ub=np.column_stack([diff / scale, np.ones(len(others))]),
         b_ub=np.zeros(len(others)),
         A_eq=np.concatenate([np.ones(m), [0.0]])[None],
         b_eq=[1.0],
@@ -346,7 +357,7 @@ def _best_margin(v: np.ndarray, others: np.ndarray) -> tuple[float, np.ndarray]:
     )
     if res.status != 0:  # cannot happen for a feasible, bounded LP; say so if it does
         raise RuntimeError(f"the weight LP failed: {res.message}")
-    return float(-res.fun), res.x[:m]
+    return float(-res.fun) * scale, res.x[:m]
 
 
 def _model(model) -> MOMDP:

@@ -67,6 +67,43 @@ def test_front_on_the_default_map():
         assert w @ value_iteration(mdp, w).start_value(mdp) <= (front.values @ w).max() + 1e-9
 
 
+# The default map's convex coverage set at gamma 0.95, pinned (path, safety).
+DEFAULT_MAP_FRONT_095 = [
+    [-17.143260163456, 0.0],
+    [-17.080260041429, -0.116663044444],
+    [-16.829908046302, -0.670817120498],
+    [-16.802403196470, -0.848695505708],
+    [-16.798909772118, -0.904921322044],
+    [-16.795232483326, -0.981376362502],
+    [-16.784220900799, -1.246126291999],
+    [-16.651560310301, -6.223330516283],
+]
+
+
+def test_the_default_maps_front_is_pinned():
+    front = pareto_front(maps.wei_ni_2019())
+    np.testing.assert_allclose(front.values, DEFAULT_MAP_FRONT_095, rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("scale", [1e-8, 1e6])
+def test_rescaled_rewards_give_the_same_front(scale):
+    # No absolute tolerance: rewards in other units (1e-8 or 1e6 times) give the same
+    # ten points of Deep Sea Treasure, rescaled.
+    dst = maps.deep_sea_treasure()
+    out = dst.outcomes
+    scaled = MOMDP.from_outcomes(
+        mqteach.Outcomes(out.next_state, out.prob, out.reward * scale, out.collision),
+        dst.terminal,
+        dst.start,
+        dst.objectives,
+    )
+    front = pareto_front(scaled, gamma=0.99)
+    assert len(front) == 10
+    np.testing.assert_allclose(front.values / scale, maps.DST_CONVEX_FRONT_099, atol=1e-8)
+    points = np.random.default_rng(0).normal(size=(12, 3))
+    assert len(pareto_front(bandit(points * scale), 0.9)) == len(pareto_front(bandit(points), 0.9))
+
+
 def test_corner_weights_of_two_points():
     values = np.array([[0.0, 1.0], [1.0, 0.0]])
     corners = corner_weights(values, 2)
@@ -178,13 +215,14 @@ def test_max_points_and_tol():
         part = pareto_front(tree, max_points=5)
     assert not part.complete and len(part) <= 6 and "INCOMPLETE" in repr(part)
     # A coarse tol ignores small improvements: fewer points, each weight's best value
-    # still within tol * max(1, |V*(w)|) of the set (OLS's guarantee).
-    coarse = pareto_front(tree, tol=0.3)
-    assert len(coarse) < 32 and coarse.complete
+    # still within tol * (the largest |return|) of the set (OLS's guarantee).
+    coarse = pareto_front(tree, tol=0.05)
+    assert 1 < len(coarse) < 32 and coarse.complete
     leaves = maps.fruit_tree_front(5, 0.95)
     W = np.random.default_rng(0).dirichlet(np.ones(6), size=2000)
     best = (leaves @ W.T).max(axis=0)
-    assert np.all(best - (coarse.values @ W.T).max(axis=0) <= 0.3 * np.maximum(1, np.abs(best)))
+    gap = best - (coarse.values @ W.T).max(axis=0)
+    assert gap.max() > 0 and np.all(gap <= 0.05 * np.abs(coarse.values).max())
     for bad, err in [(-1.0, ValueError), ("x", TypeError)]:
         with pytest.raises(err, match="tol"):
             pareto_front(tree, tol=bad)
