@@ -16,6 +16,7 @@ from ._checks import _show
 from .gridworld import GridWorld
 
 NEAR_FAR_BINS = ((0, 1), (4, np.inf))  # "near the path": within 1 cell; "far": 4 or more
+_PATH_BLOCK = 32  # path cells per step of distance_to_path (memory: S x 32 x 2 floats)
 
 
 def policy_agreement(greedy_actions, optimal_actions, cells) -> float:
@@ -56,14 +57,22 @@ def distance_to_path(grid: GridWorld, path, metric: str = "chebyshev") -> np.nda
         raise ValueError(f"path must be (n,) states or (n, 2) cells, got shape {path.shape}")
     if len(on_path) == 0:
         raise ValueError("path must hold at least one cell, got an empty path")
-    diff = np.abs(grid.cells[:, None, :] - on_path[None, :, :])  # (S, n, 2)
-    if metric == "chebyshev":
-        d = diff.max(axis=2)
-    elif metric == "euclidean":
-        d = np.hypot(diff[..., 0], diff[..., 1])
-    else:
+    if not np.all(np.isfinite(on_path)):
+        raise ValueError(f"path cells must be finite (row, col), got {_show(path)}")
+    if metric not in ("chebyshev", "euclidean"):
         raise ValueError(f"metric must be 'chebyshev' or 'euclidean', got {_show(metric)}")
-    return d.min(axis=1).astype(float)
+    cells = grid.cells.astype(float)
+    best = np.full(len(cells), np.inf)
+    # A block of path cells at a time: (S, block, 2) stays small on any map (the whole
+    # (S, n, 2) array would be 400 MB for a 200 x 200 map's path).
+    for i in range(0, len(on_path), _PATH_BLOCK):
+        diff = np.abs(cells[:, None, :] - on_path[None, i : i + _PATH_BLOCK, :])
+        if metric == "chebyshev":
+            d = diff.max(axis=2)
+        else:
+            d = np.hypot(diff[..., 0], diff[..., 1])
+        np.minimum(best, d.min(axis=1), out=best)
+    return best
 
 
 def agreement_by_distance(

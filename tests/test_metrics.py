@@ -51,3 +51,19 @@ def test_old_import_paths_still_work():
     from mqteach.claims import SETTLE_TOL, Claim
 
     assert experiment.SETTLE_TOL is SETTLE_TOL and experiment.Claim is Claim
+
+
+def test_distance_to_path_by_blocks_equals_the_direct_formula():
+    from mqteach.metrics import _PATH_BLOCK, distance_to_path
+
+    grid = maps.wei_ni_2019()
+    rng = np.random.default_rng(0)
+    path = rng.choice(grid.n_states, size=3 * _PATH_BLOCK + 5)  # several blocks
+    diff = np.abs(grid.cells[:, None, :] - grid.cells[path][None])
+    np.testing.assert_array_equal(distance_to_path(grid, path), diff.max(axis=2).min(axis=1))
+    np.testing.assert_allclose(
+        distance_to_path(grid, path, "euclidean"), np.hypot(*diff.transpose(2, 0, 1)).min(axis=1)
+    )
+    assert distance_to_path(grid, [[0.5, 0.5]])[grid.state_of[0, 0]] == 0.5
+    with pytest.raises(ValueError, match="finite"):
+        distance_to_path(grid, [[np.nan, 0.0]])
