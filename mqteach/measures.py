@@ -12,8 +12,8 @@ from __future__ import annotations
 import numpy as np
 
 from . import reach
-from .dp import policy_matrix
 from .momdp import MOMDP, as_mdp
+from .validation import check_actions, check_policy, check_state
 
 
 def expected_steps(mdp: MOMDP, policy, start: int | None = None) -> float:
@@ -28,10 +28,14 @@ def expected_steps(mdp: MOMDP, policy, start: int | None = None) -> float:
     import scipy.sparse as sp
     from scipy.sparse.linalg import spsolve
 
-    mdp = as_mdp(mdp)
-    pi = policy_matrix(policy, mdp.n_states, mdp.n_actions)
+    mdp = as_mdp(mdp, "mdp")
+    pi = check_policy(policy, mdp.n_states, mdp.n_actions)
     S = mdp.n_states
-    starts = mdp.start_distribution if start is None else np.eye(S)[int(start)]
+    if start is None:
+        starts = mdp.start_distribution
+    else:
+        starts = np.zeros(S)
+        starts[check_state("start", start, S)] = 1.0
     seen = reach.reachable(mdp, starts, policy=pi)
     if not reach.can_reach(mdp, mdp.terminal, policy=pi)[seen].all():
         return float("inf")
@@ -46,8 +50,10 @@ def expected_steps(mdp: MOMDP, policy, start: int | None = None) -> float:
 def path_collisions(mdp: MOMDP, policy, path) -> int:
     """Collisions along a path of states: each step uses the outcome of (s, policy[s])
     that leads to the next state (the most likely such outcome if several do)."""
-    out = as_mdp(mdp).outcomes
-    policy = np.asarray(policy)
+    mdp = as_mdp(mdp, "mdp")
+    out = mdp.outcomes
+    policy = check_actions("policy", policy, mdp.n_states, mdp.n_actions)
+    path = [check_state("path state", s, mdp.n_states) for s in np.asarray(path).tolist()]
     n = 0
     for s, t in zip(path[:-1], path[1:], strict=True):
         a = policy[s]

@@ -12,8 +12,8 @@ import numbers
 
 import numpy as np
 
-from ._checks import _show
 from .gridworld import GridWorld
+from .validation import _show, check_mask
 
 NEAR_FAR_BINS = ((0, 1), (4, np.inf))  # "near the path": within 1 cell; "far": 4 or more
 _PATH_BLOCK = 32  # path cells per step of distance_to_path (memory: S x 32 x 2 floats)
@@ -26,11 +26,9 @@ def policy_agreement(greedy_actions, optimal_actions, cells) -> float:
     included) or an (S,) integer policy; ``optimal_actions`` (S, A) bool (e.g.
     ``Solution.optimal_actions``).
     """
-    optimal_actions = np.asarray(optimal_actions, dtype=bool)
+    optimal_actions = _check_optimal(optimal_actions)
     ok = _agrees(_action_mask(greedy_actions, optimal_actions.shape), optimal_actions)
-    cells = np.asarray(cells, dtype=bool)
-    if cells.shape != ok.shape:
-        raise ValueError(f"cells must be an (S,) = {ok.shape} bool mask, got shape {cells.shape}")
+    cells = _check_cells(cells, optimal_actions.shape[0])
     return float(ok[cells].mean())
 
 
@@ -106,19 +104,12 @@ def agreement_by_distance(
         (..., len(bins)) shares in [0, 1]; NaN for a bin that holds no counted cell.
     """
     dist = distance_to_path(grid, path, metric)
-    optimal_actions = np.asarray(optimal_actions, dtype=bool)
-    if optimal_actions.shape != (grid.n_states, grid.n_actions):
-        raise ValueError(
-            f"optimal_actions must be an (S, A) = {(grid.n_states, grid.n_actions)} bool mask, "
-            f"got shape {optimal_actions.shape}"
-        )
+    optimal_actions = _check_optimal(optimal_actions, (grid.n_states, grid.n_actions))
     ok = _agrees(_action_mask(greedy_actions, optimal_actions.shape), optimal_actions)
     if cells is None:
         cells = grid.reachable.copy()
         cells[grid.state_of[grid.goal]] = False  # the terminal state
-    cells = np.asarray(cells, dtype=bool)
-    if cells.shape != (grid.n_states,):
-        raise ValueError(f"cells must be an (S,) = ({grid.n_states},) bool mask, got {cells.shape}")
+    cells = _check_cells(cells, grid.n_states)
     try:
         edges = [(float(lo), float(hi)) for lo, hi in bins]
     except (TypeError, ValueError):
@@ -159,17 +150,30 @@ def visit_coverage(visits, cells, at_least: int = 1):
         raise ValueError(f"visits must be an (S,) or (..., S) array of counts, got {_show(visits)}")
     if np.any(v < 0) or not np.all(np.isfinite(v)):
         raise ValueError("visits must be finite counts >= 0")
-    cells = np.asarray(cells)
-    if cells.dtype != bool or cells.shape != v.shape[-1:]:
-        raise ValueError(
-            f"cells must be an (S,) = ({v.shape[-1]},) bool mask, got {cells.dtype} {cells.shape}"
-        )
-    if not cells.any():
-        raise ValueError("cells must count at least one cell, got an all-False mask")
+    cells = _check_cells(cells, v.shape[-1])
     if isinstance(at_least, bool) or not isinstance(at_least, numbers.Integral) or at_least < 1:
         raise ValueError(f"at_least must be an integer >= 1, got {_show(at_least)}")
     share = (v[..., cells] >= at_least).mean(axis=-1)
     return float(share) if np.ndim(share) == 0 else share
+
+
+def _check_optimal(optimal_actions, shape=None) -> np.ndarray:
+    """The (S, A) bool mask of optimal actions (``Solution.optimal_actions``)."""
+    mask = np.asarray(optimal_actions)
+    if mask.dtype != bool or mask.ndim != 2 or (shape is not None and mask.shape != shape):
+        want = "(S, A)" if shape is None else f"(S, A) = {shape}"
+        raise ValueError(
+            f"optimal_actions must be an {want} bool mask, got {mask.dtype} of shape {mask.shape}"
+        )
+    return mask
+
+
+def _check_cells(cells, n_states: int) -> np.ndarray:
+    """The cells counted: an (S,) bool mask holding at least one cell."""
+    cells = check_mask("cells", cells, n_states)
+    if not cells.any():
+        raise ValueError("cells must count at least one cell, got an all-False mask")
+    return cells
 
 
 def _action_mask(actions, shape) -> np.ndarray:

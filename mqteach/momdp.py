@@ -31,7 +31,6 @@ from functools import cached_property
 
 import numpy as np
 
-from ._checks import _show
 from .outcomes import (
     DENSE_LIMIT_BYTES,
     PROB_TOL,
@@ -43,6 +42,7 @@ from .outcomes import (
     check_same_model,
     outcomes_from_dense,
 )
+from .validation import _show, check_policy
 
 __all__ = ["DENSE_LIMIT_BYTES", "MOMDP", "DenseModelTooLarge", "Outcomes", "as_mdp"]
 
@@ -157,9 +157,7 @@ class MOMDP:
             rows = np.repeat(np.arange(S * A), K)
             weights, shape = out.prob.ravel(), (S * A, S)
         else:
-            from .dp import policy_matrix
-
-            pi = policy_matrix(policy, S, A)
+            pi = check_policy(policy, S, A)
             rows = np.repeat(np.arange(S), A * K)
             weights, shape = (pi[:, :, None] * out.prob).ravel(), (S, S)
         return sparse.csr_matrix((weights, (rows, out.next_state.ravel())), shape=shape)
@@ -223,16 +221,19 @@ class MOMDP:
         return f"<table><caption>{title}</caption>{body}</table>"
 
 
-def as_mdp(model) -> MOMDP:
+def as_mdp(model, name: str = "model") -> MOMDP:
     """The MOMDP of ``model``: a GridWorld's (built once, ``grid.mdp``) or an MOMDP itself.
-    The one dispatch for every function that accepts either."""
+    The one dispatch for every function that accepts either; ``name`` is the caller's
+    parameter, for the error."""
     if isinstance(model, MOMDP):
         return model
     from .gridworld import GridWorld
 
     if isinstance(model, GridWorld):
         return model.mdp
-    raise TypeError(f"model must be a GridWorld or an MOMDP, got {type(model).__name__}")
+    raise TypeError(
+        f"{name} must be a GridWorld or an MOMDP, got {type(model).__name__}: {_show(model, 60)}"
+    )
 
 
 # ---------------------------------------------------------------------- checks

@@ -24,6 +24,7 @@ from __future__ import annotations
 import numpy as np
 
 from .momdp import as_mdp
+from .validation import check_mask, check_policy, check_state
 
 
 def closure(src: np.ndarray, dst: np.ndarray, seeds: np.ndarray) -> np.ndarray:
@@ -45,12 +46,12 @@ def edges(mdp, policy=None) -> tuple[np.ndarray, np.ndarray]:
     probability, from live (non-terminal) states only; restricted to the actions
     ``policy`` takes (an (S,) action array or an (S, A) probability matrix) if given.
     Duplicates are kept: they cost a little time, never a wrong answer."""
-    mdp = as_mdp(mdp)
+    mdp = as_mdp(mdp, "mdp")
     out = mdp.outcomes
     S, A, K = out.next_state.shape
     used = out.prob > 0
     if policy is not None:
-        used &= _actions_used(policy, S, A)[:, :, None]
+        used &= (check_policy(policy, S, A) > 0)[:, :, None]
     used[mdp.terminal] = False
     s, _, _ = np.nonzero(used)
     return s, out.next_state[used]
@@ -60,22 +61,36 @@ def reachable(mdp, start=None, policy=None) -> np.ndarray:
     """(S,) bool: the states some sequence of actions (or of ``policy``'s actions and
     outcomes) reaches from ``start`` (a state, an (S,) distribution or an (S,) bool
     mask; default the model's start distribution)."""
-    mdp = as_mdp(mdp)
+    mdp = as_mdp(mdp, "mdp")
+    S = mdp.n_states
     if start is None:
         seeds = mdp.start_distribution > 0
     elif np.ndim(start) == 0:
-        seeds = np.zeros(mdp.n_states, dtype=bool)
-        seeds[int(start)] = True
+        seeds = np.zeros(S, dtype=bool)
+        seeds[check_state("start", start, S)] = True
     else:
-        seeds = np.asarray(start) > 0
+        arr = np.asarray(start)
+        if arr.dtype == bool:
+            seeds = check_mask("start", arr, S)
+        elif arr.shape != (S,) or arr.dtype.kind not in "iuf" or not np.all(np.isfinite(arr)):
+            raise ValueError(
+                f"start must be a state, an ({S},) distribution or an ({S},) bool mask, "
+                f"got {arr.dtype} of shape {arr.shape}"
+            )
+        elif np.any(arr < 0):
+            raise ValueError("start as a distribution must be >= 0")
+        else:
+            seeds = arr > 0
     return closure(*edges(mdp, policy), seeds)
 
 
 def can_reach(mdp, targets, policy=None) -> np.ndarray:
     """(S,) bool: the states from which ``targets`` ((S,) bool) are entered with
     positive probability under some policy (or under ``policy``)."""
+    mdp = as_mdp(mdp, "mdp")
+    targets = check_mask("targets", targets, mdp.n_states)
     src, dst = edges(mdp, policy)
-    return closure(dst, src, np.asarray(targets, dtype=bool))
+    return closure(dst, src, targets)
 
 
 def can_avoid(mdp, targets) -> np.ndarray:
@@ -87,9 +102,9 @@ def can_avoid(mdp, targets) -> np.ndarray:
     targets: an action becomes "leaky" once one of its outcomes enters Y, a state
     joins Y once all its actions are leaky.
     """
-    out = as_mdp(mdp).outcomes
+    out = as_mdp(mdp, "mdp").outcomes
     S, A, K = out.next_state.shape
-    inside = np.array(targets, dtype=bool)
+    inside = check_mask("targets", targets, S).copy()
     used = out.prob > 0
     used[inside] = False
     s, a, _ = np.nonzero(used)
@@ -125,12 +140,3 @@ def _ranges(indptr: np.ndarray, rows: np.ndarray) -> np.ndarray:
         return np.zeros(0, dtype=np.int64)
     offsets = np.repeat(lo - np.cumsum(counts) + counts, counts)
     return offsets + np.arange(total)
-
-
-def _actions_used(policy, n_states: int, n_actions: int) -> np.ndarray:
-    arr = np.asarray(policy)
-    if arr.shape == (n_states,):
-        used = np.zeros((n_states, n_actions), dtype=bool)
-        used[np.arange(n_states), arr] = True
-        return used
-    return arr > 0

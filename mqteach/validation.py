@@ -138,16 +138,91 @@ def check_weights(weights, n_objectives: int) -> np.ndarray:
     return w / total
 
 
+def check_flag(name: str, value) -> bool:
+    """True or False (a numpy bool too); not 0/1, not a string (``"no"`` is truthy)."""
+    if not isinstance(value, bool | np.bool_):
+        raise TypeError(f"{name} must be True or False, got {short_repr(value)}")
+    return bool(value)
+
+
+def check_state(name: str, value, n_states: int) -> int:
+    """A state index: an integer in [0, n_states) (not a bool, not 1.0; -1 does not
+    wrap around to the last state)."""
+    if not _is_int(value):
+        raise TypeError(f"{name} must be a state index (an integer), got {short_repr(value)}")
+    if not 0 <= value < n_states:
+        raise ValueError(f"{name} must be a state in [0, {n_states}), got {value!r}")
+    return int(value)
+
+
+def check_mask(name: str, value, n: int) -> np.ndarray:
+    """An (n,) bool array (0/1 integers are not masks here: 2 would silently be True)."""
+    arr = np.asarray(value)
+    if arr.dtype != bool or arr.shape != (n,):
+        raise ValueError(
+            f"{name} must be an ({n},) bool mask, got {arr.dtype} of shape {arr.shape}"
+        )
+    return arr
+
+
+def check_actions(name: str, value, n_states: int, n_actions: int) -> np.ndarray:
+    """A deterministic policy: an (n_states,) integer array of actions in [0, n_actions)."""
+    arr = np.asarray(value)
+    if arr.dtype == bool or arr.dtype.kind not in "iu" or arr.shape != (n_states,):
+        raise ValueError(
+            f"{name} must be an ({n_states},) integer array of actions, got {arr.dtype} of "
+            f"shape {arr.shape}"
+        )
+    if arr.size and (arr.min() < 0 or arr.max() >= n_actions):
+        raise ValueError(f"{name} must hold actions in [0, {n_actions}), got {short_repr(value)}")
+    return arr
+
+
+def check_policy(policy, n_states: int, n_actions: int) -> np.ndarray:
+    """A policy, as an (S, A) matrix of action probabilities: given as an (S,) integer
+    action array (deterministic) or as that matrix (rows summing to 1)."""
+    arr = np.asarray(policy)
+    if arr.dtype == bool or arr.dtype.kind not in "iuf":
+        raise TypeError(
+            f"policy must be an (S,) integer action array or an (S, A) probability matrix, "
+            f"got dtype {arr.dtype}: {short_repr(policy)}"
+        )
+    if arr.shape == (n_states,):
+        if arr.dtype.kind == "f" or arr.min() < 0 or arr.max() >= n_actions:
+            raise ValueError(
+                f"policy as an action array must hold integers in [0, {n_actions}), "
+                f"got {short_repr(policy)}"
+            )
+        pi = np.zeros((n_states, n_actions))
+        pi[np.arange(n_states), arr] = 1.0
+        return pi
+    if arr.shape == (n_states, n_actions):
+        pi = arr.astype(float)
+        if not np.all(np.isfinite(pi)) or np.any(pi < 0) or not np.allclose(pi.sum(1), 1.0):
+            raise ValueError(
+                "policy as an (S, A) matrix must hold probabilities summing to 1 per row"
+            )
+        return pi
+    raise ValueError(
+        f"policy must have shape ({n_states},) or ({n_states}, {n_actions}), got {arr.shape}"
+    )
+
+
 # The name every module used while this was the private ``_checks``.
 _show = short_repr
 
 __all__ = [
+    "check_actions",
+    "check_flag",
     "check_gamma",
+    "check_mask",
     "check_nonnegative",
+    "check_policy",
     "check_positive_int",
     "check_probability",
     "check_real",
     "check_seed",
+    "check_state",
     "check_weights",
     "describe_range",
     "short_repr",

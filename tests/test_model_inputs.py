@@ -185,3 +185,105 @@ def test_a_drift_as_large_as_the_map_is_still_allowed():
     # pushed 3 rows down from row 0, clipped at the border: row 2
     outs = {nxt for _, nxt, _, _ in g.step_outcomes((0, 0), 1)}
     assert outs == {(2, 1), (0, 1)}
+
+
+# ------------------------------------------ exact measures, closures, policy metrics
+def _grid_policy():
+    grid = maps.wei_ni_2019()
+    return grid, value_iteration(grid.mdp, (0.5, 0.5))
+
+
+EXPECTED_STEPS = [
+    (dict(start=True), TypeError, "start must be a state index"),
+    (dict(start=0.5), TypeError, "start must be a state index"),
+    (dict(start=-1), ValueError, r"start must be a state in \[0, 372\), got -1"),
+    (dict(start=10**9), ValueError, r"start must be a state in \[0, 372\)"),
+    (dict(policy="abc"), TypeError, "policy must be"),
+    (dict(policy=np.zeros(3, int)), ValueError, "policy must have shape"),
+    (dict(mdp="x"), TypeError, "mdp must be a GridWorld or an MOMDP"),
+]
+
+
+@pytest.mark.parametrize("changes, error, match", EXPECTED_STEPS)
+def test_expected_steps_refuses(changes, error, match):
+    from mqteach.measures import expected_steps
+
+    grid, sol = _grid_policy()
+    args = dict(mdp=grid, policy=sol.policy)
+    args.update(changes)
+    with pytest.raises(error, match=match):
+        expected_steps(**args)
+
+
+PATH_COLLISIONS = [
+    (dict(path=[0, 400]), ValueError, r"path state must be a state in \[0, 372\)"),
+    (dict(path=[0, -1]), ValueError, "path state must be a state in"),
+    (dict(path=[0.0, 1.0]), TypeError, "path state must be a state index"),
+    (dict(policy=np.zeros(3, int)), ValueError, r"policy must be an \(372,\) integer array"),
+    (dict(policy=np.full(372, 8)), ValueError, r"policy must hold actions in \[0, 8\)"),
+]
+
+
+@pytest.mark.parametrize("changes, error, match", PATH_COLLISIONS)
+def test_path_collisions_refuses(changes, error, match):
+    from mqteach.measures import path_collisions
+
+    grid, sol = _grid_policy()
+    args = dict(mdp=grid, policy=sol.policy, path=[0, 1])
+    args.update(changes)
+    with pytest.raises(error, match=match):
+        path_collisions(**args)
+
+
+REACH = [
+    ("reachable", dict(start=-1), ValueError, r"start must be a state in \[0, 372\), got -1"),
+    ("reachable", dict(start=10**9), ValueError, "start must be a state in"),
+    ("reachable", dict(start=1.5), TypeError, "start must be a state index"),
+    ("reachable", dict(start=np.ones(3)), ValueError, r"an \(372,\) distribution"),
+    ("reachable", dict(start=np.full(372, np.nan)), ValueError, "distribution"),
+    ("reachable", dict(start=-np.ones(372)), ValueError, "must be >= 0"),
+    ("reachable", dict(start=np.ones(3, bool)), ValueError, r"start must be an \(372,\) bool"),
+    ("reachable", dict(policy=np.zeros(3, int)), ValueError, "policy must have shape"),
+    ("reachable", dict(policy=np.full(372, 9)), ValueError, "integers in"),
+    ("reachable", dict(mdp="x"), TypeError, "mdp must be a GridWorld or an MOMDP"),
+    ("can_reach", dict(targets=np.zeros(3, bool)), ValueError, r"targets must be an \(372,\)"),
+    ("can_reach", dict(targets=np.zeros(372, int)), ValueError, "targets must be an .* bool"),
+    ("can_avoid", dict(targets="x"), ValueError, "targets must be an"),
+    ("can_avoid", dict(targets=np.ones(372)), ValueError, "targets must be an .* bool"),
+]
+
+
+@pytest.mark.parametrize("name, changes, error, match", REACH)
+def test_reach_refuses(name, changes, error, match):
+    from mqteach import reach
+
+    grid = maps.wei_ni_2019()
+    args = dict(mdp=grid) if name == "reachable" else dict(mdp=grid, targets=grid.mdp.terminal)
+    args.update(changes)
+    with pytest.raises(error, match=match):
+        getattr(reach, name)(**args)
+
+
+POLICY_AGREEMENT = [
+    (dict(cells=np.zeros(372, bool)), ValueError, "cells must count at least one cell"),
+    (dict(cells=np.full(372, 2)), ValueError, r"cells must be an \(372,\) bool mask"),
+    (dict(cells=np.ones(3, bool)), ValueError, "cells must be an"),
+    (dict(optimal_actions="x"), ValueError, "optimal_actions must be an"),
+    (dict(optimal_actions=np.ones((372, 8), int)), ValueError, "optimal_actions must be an"),
+    (dict(optimal_actions=np.ones(372, bool)), ValueError, "optimal_actions must be an"),
+    (dict(greedy_actions=np.zeros(372)), ValueError, "greedy_actions must be"),
+    (dict(greedy_actions=np.full(372, 8)), ValueError, "greedy_actions as actions must be in"),
+]
+
+
+@pytest.mark.parametrize("changes, error, match", POLICY_AGREEMENT)
+def test_policy_agreement_refuses(changes, error, match):
+    from mqteach.metrics import policy_agreement
+
+    grid, sol = _grid_policy()
+    args = dict(
+        greedy_actions=sol.policy, optimal_actions=sol.optimal_actions, cells=grid.reachable
+    )
+    args.update(changes)
+    with pytest.raises(error, match=match):
+        policy_agreement(**args)

@@ -243,7 +243,7 @@ def test_bad_policy_inputs_name_the_parameter(small):
     grid, _, sol = small
     with pytest.raises(ValueError, match="policy must be an"):
         P.plot_policy(grid, sol.policy[:-1])
-    with pytest.raises(ValueError, match="policy actions must be in"):
+    with pytest.raises(ValueError, match=r"policy must hold actions in \[0, 8\)"):
         P.plot_policy(grid, np.full(grid.n_states, 8))
     with pytest.raises(ValueError, match="optimal must be an"):
         P.plot_policy(grid, sol.policy, optimal=np.ones((2, 2), bool))

@@ -4,25 +4,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._checks import _show
 from ..gridworld import GridWorld
+from ..validation import check_actions
 from ._axes import _check_grid, _figure_and_axes, _frame, _has_map
 from .colors import ARROW_COLOR, ARROW_LENGTH, WRONG_COLOR
 from .map import cell_squares, plot_map
 
 
 def _check_policy(grid: GridWorld, policy) -> np.ndarray:
-    pol = np.asarray(policy)
-    if pol.shape != (grid.n_states,) or not np.issubdtype(pol.dtype, np.integer):
-        raise ValueError(
-            f"policy must be an (S,) = ({grid.n_states},) integer array of actions, "
-            f"got shape {pol.shape} dtype {pol.dtype}"
-        )
-    if pol.min() < 0 or pol.max() >= grid.n_actions:
-        raise ValueError(
-            f"policy actions must be in [0, {grid.n_actions}), got {_show(np.unique(pol).tolist())}"
-        )
-    return pol
+    return check_actions("policy", policy, grid.n_states, grid.n_actions)
 
 
 def wrong_states(grid: GridWorld, policy, optimal) -> np.ndarray:
