@@ -28,9 +28,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import reach
-from ._checks import _show, check_gamma, check_nonnegative, check_positive_int, check_weights
-from .momdp import MOMDP
+from .momdp import MOMDP, as_mdp
 from .sof import sof
+from .validation import (
+    check_gamma,
+    check_nonnegative,
+    check_policy,
+    check_positive_int,
+    check_weights,
+)
 
 DEFAULT_GAMMA = 0.95
 # Actions whose scalarised Q is within TIE_TOL * max(1, |best|) of the best are ties.
@@ -74,9 +80,13 @@ class Solution:
     def start_value(self, mdp: MOMDP | None = None) -> np.ndarray:
         """(m,) the expected vector return from the start (of ``mdp`` if given, else of
         the model solved)."""
-        start = self.start_distribution if mdp is None else mdp.start_distribution
+        start = self.start_distribution if mdp is None else as_mdp(mdp, "mdp").start_distribution
         if start is None:
             raise ValueError("this Solution does not know its start: pass the mdp")
+        if len(start) != len(self.V):
+            raise ValueError(
+                f"mdp has {len(start)} states, this Solution {len(self.V)}: pass the model solved"
+            )
         return start @ self.V_vector
 
     def __repr__(self) -> str:
@@ -125,19 +135,20 @@ def q_from_values(mdp: MOMDP, V: np.ndarray, gamma: float) -> np.ndarray:
 
 
 def value_iteration(
-    mdp: MOMDP,
+    mdp,
     weights,
     gamma: float = DEFAULT_GAMMA,
     tol: float = 1e-12,
     max_sweeps: int = 100_000,
 ) -> Solution:
-    """The optimal policy for the scalarised objective ``weights . r``, with exact values.
+    """The optimal policy for the scalarised objective ``weights . r``, with exact values,
+    on ``mdp`` (an MOMDP, or a GridWorld: its ``grid.mdp``).
 
     ``tol``: sweeps stop once no value moves by more than ``tol`` (relative to the
     largest value, at least 1); the policy then found is polished by policy iteration,
     so the values returned are exact whatever ``tol`` (a larger one only saves sweeps).
     """
-    _check_mdp(mdp)
+    mdp = as_mdp(mdp, "mdp")
     w = check_weights(weights, mdp.n_objectives)
     gamma = check_gamma(gamma)
     tol = check_nonnegative("tol", tol)
@@ -209,16 +220,17 @@ class _Backup:
         return self.rw + expected
 
 
-def policy_evaluation(mdp: MOMDP, policy, gamma: float = DEFAULT_GAMMA) -> np.ndarray:
-    """The exact (S, m) vector value of a policy: an (S,) action array or an (S, A)
-    matrix of action probabilities. Terminal states have value 0.
+def policy_evaluation(mdp, policy, gamma: float = DEFAULT_GAMMA) -> np.ndarray:
+    """The exact (S, m) vector value of a policy on ``mdp`` (an MOMDP or a GridWorld): an
+    (S,) action array or an (S, A) matrix of action probabilities. Terminal states have
+    value 0.
 
     Solves ``(I - gamma P_pi) V = R_pi`` on the live states, P_pi sparse (K entries
     per row for a deterministic policy).
     """
-    _check_mdp(mdp)
+    mdp = as_mdp(mdp, "mdp")
     gamma = check_gamma(gamma)
-    pi = policy_matrix(policy, mdp.n_states, mdp.n_actions)
+    pi = check_policy(policy, mdp.n_states, mdp.n_actions)
     live = ~mdp.terminal
     if gamma == 1.0:
         stuck = ~reach.can_reach(mdp, mdp.terminal, policy=pi) & live
@@ -266,54 +278,12 @@ def _solve(n: int, rows, cols, vals, gamma: float, rhs: np.ndarray) -> np.ndarra
     return splu((sparse.identity(n, format="csc") - gamma * M).tocsc()).solve(rhs)
 
 
-def policy_matrix(policy, n_states: int, n_actions: int) -> np.ndarray:
-    """A policy as an (S, A) matrix of action probabilities, validated."""
-    arr = np.asarray(policy)
-    if arr.dtype == bool or arr.dtype.kind not in "iuf":
-        raise TypeError(
-            f"policy must be an (S,) integer action array or an (S, A) probability matrix, "
-            f"got dtype {arr.dtype}: {_show(policy)}"
-        )
-    if arr.shape == (n_states,):
-        if not np.issubdtype(arr.dtype, np.integer) or arr.min() < 0 or arr.max() >= n_actions:
-            raise ValueError(
-                f"policy as an action array must hold integers in [0, {n_actions}), got {_show(policy)}"
-            )
-        pi = np.zeros((n_states, n_actions))
-        pi[np.arange(n_states), arr] = 1.0
-        return pi
-    if arr.shape == (n_states, n_actions):
-        pi = arr.astype(float)
-        if not np.all(np.isfinite(pi)) or np.any(pi < 0) or not np.allclose(pi.sum(1), 1.0):
-            raise ValueError(
-                "policy as an (S, A) matrix must hold probabilities summing to 1 per row"
-            )
-        return pi
-    raise ValueError(
-        f"policy must have shape ({n_states},) or ({n_states}, {n_actions}), got {arr.shape}"
-    )
-
-
-def improper_states(mdp: MOMDP) -> np.ndarray:
+def improper_states(mdp) -> np.ndarray:
     """(S,) bool: states from which some policy never reaches a terminal state.
 
     The largest set X of live states such that every state in X has an action
     whose successors all lie in X (a policy can stay inside X forever); computed
     by :func:`mqteach.reach.can_avoid` on the sparse outcomes.
     """
-    _check_mdp(mdp)
+    mdp = as_mdp(mdp, "mdp")
     return reach.can_avoid(mdp, mdp.terminal)
-
-
-def _reaches_terminal(P_pi: np.ndarray, terminal: np.ndarray) -> np.ndarray:
-    """(S,) bool: states from which a dense chain ``P_pi`` (S, S) enters ``terminal``.
-    Kept for callers holding a dense chain; models use :func:`mqteach.reach.can_reach`."""
-    src, dst = np.nonzero(np.asarray(P_pi) > 0)
-    return reach.closure(dst, src, np.asarray(terminal, dtype=bool))
-
-
-def _check_mdp(mdp) -> None:
-    if not isinstance(mdp, MOMDP):
-        raise TypeError(
-            f"mdp must be an MOMDP (use grid.mdp for a GridWorld), got {type(mdp).__name__}"
-        )

@@ -2,33 +2,27 @@
 
 from __future__ import annotations
 
-import numbers
-
 import numpy as np
 
-from ._checks import _show, check_positive_int
-from .dp import _check_mdp, policy_matrix
-from .momdp import MOMDP
+from .momdp import as_mdp
+from .validation import check_policy, check_positive_int, check_state
 
 
-def most_likely_path(mdp: MOMDP, policy, start: int | None = None, max_steps: int | None = None):
+def most_likely_path(mdp, policy, start: int | None = None, max_steps: int | None = None):
     """States visited from ``start`` (default: the most likely start state) when every
-    step takes the most probable next state under ``policy`` (lowest index on ties).
+    step takes the most probable next state under ``policy`` (lowest index on ties), on
+    ``mdp`` (an MOMDP or a GridWorld).
 
     Stops on entering a terminal state, on revisiting a state (the most likely
     path loops) or after ``max_steps`` (default: the number of states).
     Returns an int array of states, ``start`` first.
     """
-    _check_mdp(mdp)
-    pi = policy_matrix(policy, mdp.n_states, mdp.n_actions)
+    mdp = as_mdp(mdp, "mdp")
+    pi = check_policy(policy, mdp.n_states, mdp.n_actions)
     if start is None:
         s = int(np.argmax(mdp.start_distribution))
-    elif isinstance(start, bool) or not isinstance(start, numbers.Integral):
-        raise TypeError(f"start must be a state index (an integer), got {_show(start)}")
     else:
-        s = int(start)
-    if not 0 <= s < mdp.n_states:
-        raise ValueError(f"start must be a state in [0, {mdp.n_states}), got {start!r}")
+        s = check_state("start", start, mdp.n_states)
     limit = mdp.n_states if max_steps is None else check_positive_int("max_steps", max_steps)
     out = mdp.outcomes
     path, seen = [s], {s}

@@ -146,8 +146,25 @@ def test_bad_policy_and_mdp():
         policy_evaluation(hand_mdp(), [0, 1])
     with pytest.raises(ValueError, match="integers in"):
         policy_evaluation(hand_mdp(), np.array([0, 5, 0]))
-    with pytest.raises(TypeError, match="mdp must be an MOMDP"):
-        value_iteration(maps.wei_ni_2019(), [1, 0])
+    with pytest.raises(TypeError, match="mdp must be a GridWorld or an MOMDP, got str"):
+        value_iteration("map", [1, 0])
+
+
+def test_a_grid_is_solved_as_its_model():
+    grid = maps.wei_ni_2019()
+    by_grid, by_mdp = value_iteration(grid, [0.5, 0.5]), value_iteration(grid.mdp, [0.5, 0.5])
+    np.testing.assert_array_equal(by_grid.V_vector, by_mdp.V_vector)
+    np.testing.assert_array_equal(by_grid.policy, by_mdp.policy)
+    np.testing.assert_array_equal(
+        policy_evaluation(grid, by_mdp.policy), policy_evaluation(grid.mdp, by_mdp.policy)
+    )
+    np.testing.assert_array_equal(
+        most_likely_path(grid, by_mdp.policy), most_likely_path(grid.mdp, by_mdp.policy)
+    )
+    np.testing.assert_array_equal(improper_states(grid), improper_states(grid.mdp))
+    np.testing.assert_array_equal(by_mdp.start_value(grid), by_mdp.start_value())
+    with pytest.raises(ValueError, match="mdp has 70 states, this Solution 372"):
+        by_mdp.start_value(maps.windy_gridworld())
 
 
 def test_weights_are_normalised():

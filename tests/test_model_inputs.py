@@ -107,8 +107,8 @@ def test_momdp_refuses(changes, error, match):
 
 
 VALUE_ITERATION = [
-    (dict(mdp=maps.wei_ni_2019()), TypeError, "mdp must be an MOMDP"),
-    (dict(mdp="mdp"), TypeError, "mdp must be an MOMDP"),
+    (dict(mdp="mdp"), TypeError, "mdp must be a GridWorld or an MOMDP, got str"),
+    (dict(mdp=None), TypeError, "mdp must be a GridWorld or an MOMDP"),
     (dict(weights=[-0.5, 1.5]), ValueError, ">= 0"),
     (dict(weights=[NAN, 1]), ValueError, "finite"),
     (dict(weights=[1, 0, 0]), ValueError, "length 2"),
@@ -136,7 +136,7 @@ def test_value_iteration_refuses(changes, error, match):
 
 
 POLICY_EVALUATION = [
-    (dict(mdp=maps.wei_ni_2019()), TypeError, "mdp must be an MOMDP"),
+    (dict(mdp=[[0.5]]), TypeError, "mdp must be a GridWorld or an MOMDP"),
     (dict(policy=[0, 1]), ValueError, "policy must have shape"),
     (dict(policy=np.array([0, 5, 0])), ValueError, "integers in"),
     (dict(policy=np.array([0, -1, 0])), ValueError, "integers in"),
@@ -159,7 +159,7 @@ def test_policy_evaluation_refuses(changes, error, match):
 
 
 MOST_LIKELY_PATH = [
-    (dict(mdp=maps.wei_ni_2019()), TypeError, "mdp must be an MOMDP"),
+    (dict(mdp="mdp"), TypeError, "mdp must be a GridWorld or an MOMDP"),
     (dict(policy=[0]), ValueError, "policy must have shape"),
     (dict(policy=np.array([0, 9, 0])), ValueError, "integers in"),
     (dict(start=0.7), TypeError, "start must be a state index"),
