@@ -13,7 +13,7 @@ import numpy as np
 from gymnasium import spaces
 
 from .gridworld import GridWorld
-from .momdp import MOMDP
+from .momdp import as_mdp
 from .registration import DEFAULT_MAX_STEPS, ENV_ID, register_envs
 from .validation import check_positive_int, short_repr
 
@@ -76,12 +76,8 @@ class DriftGridEnv(gym.Env):
             from .maps import wei_ni_2019
 
             model = wei_ni_2019()
-        if isinstance(model, GridWorld):
-            self.grid, self.mdp = model, model.to_mdp()
-        elif isinstance(model, MOMDP):
-            self.grid, self.mdp = None, model
-        else:
-            raise TypeError(f"model must be a GridWorld or an MOMDP, got {type(model).__name__}")
+        self.mdp = as_mdp(model)
+        self.grid = model if isinstance(model, GridWorld) else None
         if max_episode_steps is not None:
             max_episode_steps = check_positive_int("max_episode_steps", max_episode_steps)
         self.max_episode_steps = max_episode_steps

@@ -207,10 +207,8 @@ def run_experiment(
         from .maps import wei_ni_2019
 
         model = wei_ni_2019()
-    if not isinstance(model, GridWorld | MOMDP):
-        raise TypeError(f"model must be a GridWorld or an MOMDP, got {type(model).__name__}")
-    grid = model if isinstance(model, GridWorld) else None
     mdp = as_mdp(model)
+    grid = model if isinstance(model, GridWorld) else None
     runs = check_positive_int("runs", runs)
     episodes = check_positive_int("episodes", episodes)
     strats = [make_strategy(s) for s in _strategy_list(strategies)]
@@ -245,11 +243,6 @@ def _strategy_list(strategies) -> list:
             "strategies must be a strategy name, a strategy object or a sequence of them, "
             f"got {_show(strategies)}"
         ) from None
-
-
-def _reachable(mdp: MOMDP) -> np.ndarray:
-    """Kept for old imports: :func:`mqteach.reach.reachable`."""
-    return reach.reachable(mdp)
 
 
 __all__ = [

@@ -6,7 +6,6 @@ from mqteach import MOMDP, maps
 from mqteach.experiment import (
     NEAR_FAR_BINS,
     SETTLE_TOL,
-    _reachable,
     agreement_by_distance,
     distance_to_path,
     expected_steps,
@@ -77,16 +76,18 @@ def test_run_seeds_are_spawned_children_shared_by_every_caller():
 
 
 def test_reachable_cells_are_the_grids():
+    from mqteach.reach import reachable
+
     grid = maps.wei_ni_2019()
-    np.testing.assert_array_equal(_reachable(grid.to_mdp()), grid.reachable)
+    np.testing.assert_array_equal(reachable(grid.to_mdp()), grid.reachable)
     # a walled-off pocket is free but unreachable
     walled = GridWorld.from_ascii("S..##\n...#.\n..G##")
     pocket = walled.state_of[1, 4]
-    reach = _reachable(walled.to_mdp())
-    np.testing.assert_array_equal(reach, walled.reachable)
-    assert not reach[pocket] and reach.sum() == walled.n_states - 1
+    seen = reachable(walled.to_mdp())
+    np.testing.assert_array_equal(seen, walled.reachable)
+    assert not seen[pocket] and seen.sum() == walled.n_states - 1
     # the chain: every state reachable from 0 when moving right is possible
-    assert _reachable(chain(0.5)).all()
+    assert reachable(chain(0.5)).all()
 
 
 LINE = """
