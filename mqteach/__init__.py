@@ -7,7 +7,6 @@ the Gymnasium environment and the toy-text bridge load on first use.
 
 from __future__ import annotations
 
-import sys
 from importlib import import_module
 
 from . import maps
@@ -17,6 +16,7 @@ from .gridworld import GridWorld
 from .momdp import MOMDP, Outcomes
 from .pareto import ParetoFront, pareto_front
 from .paths import most_likely_path
+from .registration import register_when_gymnasium_loads
 from .rewards import OBJECTIVES, safety_penalty
 
 __version__ = "0.1.0"
@@ -44,12 +44,9 @@ _LAZY_MODULES = {
     "validation",
 }
 
-if "gymnasium" in sys.modules:
-    # Gymnasium >= 1.0 reads no plugin entry points: register gym.make's id here when
-    # Gymnasium is already loaded (it costs nothing then; see mqteach.registration).
-    from .registration import register_envs
-
-    register_envs()
+# Gymnasium >= 1.0 reads no plugin entry points: gym.make's id is registered here, now
+# if Gymnasium is loaded, else when it loads (mqteach.registration; imports nothing).
+register_when_gymnasium_loads()
 
 
 def __getattr__(name):

@@ -8,10 +8,14 @@ When the id gets registered, by Gymnasium version:
 
 * Gymnasium 0.29 loads the ``gymnasium.envs`` entry point of pyproject.toml at
   ``import gymnasium``: the id exists after ``import gymnasium`` alone.
-* Gymnasium 1.0 removed that plugin system (entry points are no longer read). The
-  id is then registered by ``import mqteach`` when Gymnasium is already imported,
-  by ``import mqteach.env`` in any order, or by ``gym.make`` itself through the
-  module prefix: ``gym.make("mqteach:mqteach/DriftGrid-v0")`` imports mqteach first.
+* Gymnasium 1.0 removed that plugin system: 1.x reads no entry points and offers no
+  other plugin hook (its ``envs/__init__.py`` and ``envs/registration.py`` register
+  the built-in envs and nothing else), so ``import gymnasium`` alone cannot know the
+  id. ``import mqteach`` registers it instead, in either order: at once when
+  Gymnasium is already imported, else right after Gymnasium's own import finishes
+  (:func:`register_when_gymnasium_loads`, a one-shot import hook that imports
+  nothing itself). ``gym.make("mqteach:mqteach/DriftGrid-v0")`` imports mqteach
+  first, so it works without any mqteach import.
 
 The spec holds the step limit (``max_episode_steps``, so ``gym.make`` adds a
 :class:`gymnasium.wrappers.TimeLimit`) and builds the env without a limit of its own,
@@ -19,6 +23,11 @@ so ``gym.make(ENV_ID, max_episode_steps=n)`` really gives n-step episodes.
 """
 
 from __future__ import annotations
+
+import importlib.abc
+import importlib.util
+import sys
+import warnings
 
 ENV_ID = "mqteach/DriftGrid-v0"
 DEFAULT_MAX_STEPS = 1000  # = mqteach.learner.DEFAULT_MAX_STEPS
@@ -41,4 +50,38 @@ def register_envs() -> None:
     )
 
 
-__all__ = ["DEFAULT_MAX_STEPS", "ENV_ID", "register_envs"]
+def register_when_gymnasium_loads() -> None:
+    """Register :data:`ENV_ID` now if Gymnasium is imported, else as soon as it is
+    (``import mqteach`` calls this; it never imports Gymnasium itself)."""
+    if "gymnasium" in sys.modules:
+        register_envs()
+    elif not any(isinstance(f, _AfterGymnasiumImport) for f in sys.meta_path):
+        sys.meta_path.insert(0, _AfterGymnasiumImport())
+
+
+class _AfterGymnasiumImport(importlib.abc.MetaPathFinder):
+    """Finds nothing itself: when ``gymnasium`` is about to be imported, it removes
+    itself, lets the other finders find Gymnasium and has its loader call
+    :func:`register_envs` once Gymnasium's ``__init__`` has run."""
+
+    def find_spec(self, fullname, path=None, target=None):
+        if fullname != "gymnasium":
+            return None
+        sys.meta_path[:] = [f for f in sys.meta_path if f is not self]
+        spec = importlib.util.find_spec(fullname)
+        if spec is None or not hasattr(spec.loader, "exec_module"):
+            return spec
+        run_module = spec.loader.exec_module
+
+        def exec_module(module):
+            run_module(module)
+            try:
+                register_envs()
+            except Exception as exc:  # never break the user's import of Gymnasium
+                warnings.warn(f"mqteach could not register {ENV_ID}: {exc}", stacklevel=2)
+
+        spec.loader.exec_module = exec_module
+        return spec
+
+
+__all__ = ["DEFAULT_MAX_STEPS", "ENV_ID", "register_envs", "register_when_gymnasium_loads"]

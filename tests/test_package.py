@@ -8,7 +8,7 @@ import pytest
 
 import mqteach
 
-HEAVY = ["matplotlib", "gymnasium", "ipywidgets", "pymunk", "ompl", "numba", "IPython"]
+HEAVY = ["matplotlib", "gymnasium", "ipywidgets", "pymunk", "ompl", "numba", "IPython", "scipy"]
 
 
 def test_import_mqteach_loads_no_heavy_dependency():
@@ -106,12 +106,27 @@ def test_the_old_top_level_baselines_is_a_deprecated_alias_from_a_checkout():
 def test_registered_for_gym_make_after_import_mqteach_or_with_the_module_prefix():
     for code in (
         "import gymnasium as gym, mqteach\ne = gym.make('mqteach/DriftGrid-v0')",
+        # mqteach first: registered once Gymnasium's import finishes (Gymnasium 1.x has
+        # no plugin hook of its own), whichever of its modules is imported first
+        "import mqteach, gymnasium as gym\ne = gym.make('mqteach/DriftGrid-v0')",
+        "import mqteach\nfrom gymnasium.spaces import Discrete\nimport gymnasium as gym\n"
+        "e = gym.make('mqteach/DriftGrid-v0')",
         "import gymnasium as gym\ne = gym.make('mqteach:mqteach/DriftGrid-v0')",
+        "import mqteach, gymnasium as gym\ne = gym.make('mqteach:mqteach/DriftGrid-v0')",
         "import mqteach.env, gymnasium as gym\ne = gym.make('mqteach/DriftGrid-v0')",
     ):
         out = run_python(code + "\nprint(e.spec.max_episode_steps, type(e).__name__)")
         assert out.returncode == 0, out.stderr
         assert out.stdout.split() == ["1000", "TimeLimit"]
+    # the import hook imports nothing and finds nothing else: a later import still works
+    out = run_python(
+        "import sys, mqteach\nassert 'gymnasium' not in sys.modules\n"
+        "import json, gymnasium\nfrom mqteach.registration import ENV_ID, _AfterGymnasiumImport\n"
+        "print(ENV_ID in gymnasium.envs.registry, "
+        "any(isinstance(f, _AfterGymnasiumImport) for f in sys.meta_path))"
+    )
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["True", "False"]
 
 
 def _source_files() -> list[str]:
