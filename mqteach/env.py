@@ -13,8 +13,9 @@ import numpy as np
 from gymnasium import spaces
 
 from .gridworld import GridWorld
+from .learner import DEFAULT_MAX_STEPS  # one step limit for the env, its spec and train
 from .momdp import as_mdp
-from .registration import DEFAULT_MAX_STEPS, ENV_ID, register_envs
+from .registration import ENV_ID, register_envs
 from .validation import check_positive_int, short_repr
 
 # Colours of the rgb_array rendering (RGB 0-255).

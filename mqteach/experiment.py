@@ -24,7 +24,7 @@ from ._checks import _show, check_positive_int
 from .claims import NEARLY_EVERY_CELL, SETTLE_TOL, Claim
 from .dp import DEFAULT_GAMMA, Solution, value_iteration
 from .gridworld import GridWorld
-from .learner import DEFAULT_ALPHA, DEFAULT_EPISODES, DEFAULT_WEIGHTS, TrainResult, train
+from .learner import DEFAULT_ALPHA, DEFAULT_EPISODES, TrainResult, train
 from .measures import expected_steps, path_collisions
 from .metrics import (
     NEAR_FAR_BINS,
@@ -35,6 +35,7 @@ from .metrics import (
 )
 from .momdp import MOMDP, as_mdp
 from .paths import most_likely_path
+from .rewards import DEFAULT_WEIGHTS
 from .strategies import PAPER_STRATEGIES, make_strategy
 from .summary import (
     COVERAGE_VISITS,

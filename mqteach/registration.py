@@ -30,12 +30,14 @@ import sys
 import warnings
 
 ENV_ID = "mqteach/DriftGrid-v0"
-DEFAULT_MAX_STEPS = 1000  # = mqteach.learner.DEFAULT_MAX_STEPS
 
 
 def register_envs() -> None:
-    """Register :data:`ENV_ID` (once; a second call does nothing)."""
+    """Register :data:`ENV_ID` (once; a second call does nothing), with the learner's
+    step limit (:data:`mqteach.learner.DEFAULT_MAX_STEPS`) in the spec."""
     from gymnasium.envs.registration import register, registry
+
+    from .learner import DEFAULT_MAX_STEPS
 
     if ENV_ID in registry:
         return
@@ -84,4 +86,4 @@ class _AfterGymnasiumImport(importlib.abc.MetaPathFinder):
         return spec
 
 
-__all__ = ["DEFAULT_MAX_STEPS", "ENV_ID", "register_envs", "register_when_gymnasium_loads"]
+__all__ = ["ENV_ID", "register_envs", "register_when_gymnasium_loads"]

@@ -24,6 +24,9 @@ import numpy as np
 from ._checks import check_nonnegative
 
 OBJECTIVES = ("path", "safety")
+# The paper's equal trade-off between them: the default weights of every solver, planner,
+# learner and command (normalised before use, so (1, 1) means the same).
+DEFAULT_WEIGHTS = (0.5, 0.5)
 
 
 def move_rewards(move_length, entered_penalty, collided, collision_penalty: float) -> np.ndarray:

@@ -4,6 +4,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import mqteach
@@ -180,3 +181,26 @@ def test_the_wheel_installs_exactly_one_top_level_package(tmp_path):
     entry_points = wheel.read("mqteach-0.1.0.dist-info/entry_points.txt")
     assert b"mqteach = mqteach.cli:main" in entry_points
     assert b"[gymnasium.envs]\nmqteach = mqteach.registration:register_envs" in entry_points
+
+
+def test_each_default_is_defined_once():
+    import inspect
+
+    from mqteach import learner, rewards
+    from mqteach.baselines import astar
+    from mqteach.baselines.plan import Plan
+    from mqteach.driftworld import cli as drift_cli
+    from mqteach.env import DriftGridEnv
+    from mqteach.experiment import run_experiment
+
+    w = rewards.DEFAULT_WEIGHTS
+    assert inspect.signature(astar).parameters["weights"].default is w
+    assert inspect.signature(run_experiment).parameters["weights"].default is w
+    assert tuple(Plan("A*", True, "", np.zeros((0, 2)), None, np.zeros(2), 0.0, 0).weights) == w
+    parser = __import__("argparse").ArgumentParser()
+    drift_cli.add_arguments(parser)
+    assert parser.get_default("weights") is w
+    # the learner's own copy (mqteach.config will read these) must agree meanwhile
+    assert tuple(learner.DEFAULT_WEIGHTS) == w
+    limit = inspect.signature(DriftGridEnv).parameters["max_episode_steps"].default
+    assert limit is learner.DEFAULT_MAX_STEPS

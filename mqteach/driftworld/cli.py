@@ -22,6 +22,7 @@ import sys
 
 from .. import argtypes
 from ..outputs import atomic_file
+from ..rewards import DEFAULT_WEIGHTS
 from ..validation import check_weights
 from .currents import CURRENTS
 from .evaluate import SUMMARY
@@ -70,9 +71,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--weights",
         type=argtypes.nonnegative_real,
         nargs=2,
-        default=(0.5, 0.5),
+        default=DEFAULT_WEIGHTS,
         metavar=("W_PATH", "W_SAFETY"),
-        help="objective weights, >= 0 and not both zero (normalised; default 0.5 0.5)",
+        help="objective weights, >= 0 and not both zero (normalised; default "
+        f"{' '.join(f'{w:g}' for w in DEFAULT_WEIGHTS)})",
     )
     parser.add_argument(
         "--episodes",

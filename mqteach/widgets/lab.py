@@ -20,10 +20,11 @@ from .._checks import _show
 from ..claims import evaluate_claims
 from ..dp import DEFAULT_GAMMA, value_iteration
 from ..gridworld import GridWorld
-from ..learner import DEFAULT_ALPHA, DEFAULT_EPISODES, DEFAULT_WEIGHTS
+from ..learner import DEFAULT_ALPHA, DEFAULT_EPISODES
 from ..measures import expected_steps
 from ..momdp import as_mdp
 from ..paths import most_likely_path
+from ..rewards import DEFAULT_WEIGHTS
 from ..summary import summarise_run, summarise_strategy
 from ._common import Debouncer, LiveWidget, grid_or_default, message_html, number_html, shown
 from ._lab_drawing import LabDrawing

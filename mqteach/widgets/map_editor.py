@@ -19,6 +19,7 @@ from ..dp import DEFAULT_GAMMA, value_iteration
 from ..gridworld import GridWorld
 from ..momdp import as_mdp
 from ..paths import most_likely_path
+from ..rewards import DEFAULT_WEIGHTS
 from ._common import (
     Debouncer,
     LiveWidget,
@@ -67,7 +68,7 @@ class MapEditor(SafetyWeight, LiveWidget):
     def __init__(
         self,
         grid: GridWorld | None = None,
-        safety_weight: float = 0.5,
+        safety_weight: float = DEFAULT_WEIGHTS[1],
         gamma: float = DEFAULT_GAMMA,
         levels: int = 3,
         cell_px: int = 24,

@@ -17,7 +17,7 @@ from ..gridworld import GridWorld
 from ..momdp import as_mdp
 from ..pareto import pareto_front
 from ..paths import most_likely_path
-from ..rewards import OBJECTIVES
+from ..rewards import DEFAULT_WEIGHTS, OBJECTIVES
 from ._common import (
     Debouncer,
     FigureImage,
@@ -55,7 +55,7 @@ class WeightsExplorer(SafetyWeight, LiveWidget):
     def __init__(
         self,
         grid: GridWorld | None = None,
-        safety_weight: float = 0.5,
+        safety_weight: float = DEFAULT_WEIGHTS[1],
         gamma: float = DEFAULT_GAMMA,
         step: float = 0.01,
         debounce: float = 0.02,
