@@ -375,6 +375,21 @@ def test_make_lab_strategy_decay_one_is_fixed():
     np.testing.assert_allclose(s.schedule_values(3), [0.5, 0.25, 0.125])
 
 
+@pytest.mark.parametrize("name", ["epsilon-greedy", "adaptive-epsilon", "softmax"])
+def test_each_lab_preset_is_the_librarys_default_strategy(name):
+    from mqteach.strategies import make_strategy
+    from mqteach.widgets.lab import CONTROLS, PRESETS
+
+    controls = {
+        k: CONTROLS[k][1]["value"] for k in ("epsilon", "epsilon_decay", "tau", "tau_decay")
+    }
+    controls.update(PRESETS[name])
+    lab_strategy = make_lab_strategy(name, **controls)
+    np.testing.assert_allclose(
+        lab_strategy.schedule_values(1000), make_strategy(name).schedule_values(1000)
+    )
+
+
 def test_lab_shows_the_experiments_summary_and_the_claims(lab):
     from mqteach.summary import summarise_run, summarise_strategy
 

@@ -25,30 +25,37 @@ from ..measures import expected_steps
 from ..momdp import as_mdp
 from ..paths import most_likely_path
 from ..rewards import DEFAULT_WEIGHTS
+from ..strategies import DEFAULT_ADAPTIVE_EPSILON, DEFAULT_EPSILON, DEFAULT_TAU
 from ..summary import summarise_run, summarise_strategy
 from ._common import Debouncer, LiveWidget, grid_or_default, message_html, number_html, shown
 from ._lab_drawing import LabDrawing
 
 LAB_STRATEGIES = ("epsilon-greedy", "adaptive-epsilon", "softmax", "roulette", "greedy")
 # (epsilon, epsilon decay, tau, tau decay) set when a strategy is chosen: the
-# defaults of mqteach.strategies (a decay of 1 means a fixed parameter).
+# defaults of mqteach.strategies, read from there (a decay of 1: a fixed parameter).
 PRESETS = {
-    "epsilon-greedy": {"epsilon": 0.1, "epsilon_decay": 1.0},
-    "adaptive-epsilon": {"epsilon": 1.0, "epsilon_decay": 0.99},
-    "softmax": {"tau": 1.0, "tau_decay": 0.99},
+    "epsilon-greedy": {"epsilon": DEFAULT_EPSILON, "epsilon_decay": 1.0},
+    "adaptive-epsilon": {
+        "epsilon": DEFAULT_ADAPTIVE_EPSILON.start,
+        "epsilon_decay": DEFAULT_ADAPTIVE_EPSILON.rate,
+    },
+    "softmax": {"tau": DEFAULT_TAU.start, "tau_decay": DEFAULT_TAU.rate},
     "roulette": {},
     "greedy": {},
 }
-EPSILON_FLOOR = 0.001  # the floors of mqteach.strategies' default schedules
-TAU_FLOOR = 0.005
+EPSILON_FLOOR = DEFAULT_ADAPTIVE_EPSILON.floor  # the floors of the default schedules
+TAU_FLOOR = DEFAULT_TAU.floor
 TAU_MIN = 1e-3
 LAST = 100  # the readout's "last episodes" window
 # Every slider in one place: its ipywidgets class and its range and default.
 CONTROLS = {
-    "epsilon": ("FloatSlider", dict(value=0.1, min=0.0, max=1.0, step=0.01)),
+    "epsilon": ("FloatSlider", dict(value=DEFAULT_EPSILON, min=0.0, max=1.0, step=0.01)),
     "epsilon_decay": ("FloatSlider", dict(value=1.0, min=0.9, max=1.0, step=0.001)),
-    "tau": ("FloatLogSlider", dict(value=1.0, base=10, min=np.log10(TAU_MIN), max=1.0, step=0.1)),
-    "tau_decay": ("FloatSlider", dict(value=0.99, min=0.9, max=1.0, step=0.001)),
+    "tau": (
+        "FloatLogSlider",
+        dict(value=DEFAULT_TAU.start, base=10, min=np.log10(TAU_MIN), max=1.0, step=0.1),
+    ),
+    "tau_decay": ("FloatSlider", dict(value=DEFAULT_TAU.rate, min=0.9, max=1.0, step=0.001)),
     "alpha": ("FloatSlider", dict(value=DEFAULT_ALPHA, min=0.01, max=1.0, step=0.01)),
     "gamma": ("FloatSlider", dict(value=DEFAULT_GAMMA, min=0.5, max=0.99, step=0.01)),
     "episodes": ("IntSlider", dict(value=DEFAULT_EPISODES, min=50, max=3000, step=50)),
