@@ -93,7 +93,11 @@ def check_drift(drift, shape) -> np.ndarray:
     if drift is None:
         return np.zeros((H, W, 2), dtype=np.int64)
     arr = np.asarray(drift)
-    if arr.dtype == bool or not (np.issubdtype(arr.dtype, np.number) or arr.dtype == object):
+    if (
+        arr.dtype == bool
+        or not (np.issubdtype(arr.dtype, np.number) or arr.dtype == object)
+        or _holds_a_bool(drift)
+    ):
         raise TypeError(f"drift must hold whole numbers of cells, got {_show(drift)}")
     try:
         arr = arr.astype(float)
@@ -119,12 +123,20 @@ def check_drift(drift, shape) -> np.ndarray:
     return arr.astype(np.int64)
 
 
+def _holds_a_bool(value) -> bool:
+    """Whether a list or tuple holds a bool somewhere: numpy turns (True, 0) into the
+    integers (1, 0), so the bool is only visible before the conversion."""
+    if not isinstance(value, list | tuple):
+        return False
+    return any(isinstance(v, bool | np.bool_) for v in np.asarray(value, dtype=object).ravel())
+
+
 def check_drift_prob(drift_prob, shape) -> np.ndarray:
     """The (H, W) probability that the current acts, from a number or an (H, W) array."""
     if isinstance(drift_prob, (bool, np.bool_)) or isinstance(drift_prob, (str, bytes)):
         raise TypeError(f"drift_prob must be a number or an array, got {_show(drift_prob)}")
     arr = np.asarray(drift_prob)
-    if arr.dtype == bool or not np.issubdtype(arr.dtype, np.number):
+    if arr.dtype == bool or not np.issubdtype(arr.dtype, np.number) or _holds_a_bool(drift_prob):
         raise TypeError(
             f"drift_prob must be a number or an array of numbers, got {_show(drift_prob)}"
         )

@@ -20,7 +20,6 @@ from functools import cached_property
 import numpy as np
 
 from . import reach
-from ._checks import _show, check_positive_int
 from .claims import NEARLY_EVERY_CELL, SETTLE_TOL, Claim
 from .dp import DEFAULT_GAMMA, Solution, value_iteration
 from .gridworld import GridWorld
@@ -45,6 +44,7 @@ from .summary import (
     summarise_run,
     summarise_strategy,
 )
+from .validation import _show, check_flag, check_positive_int
 
 DEFAULT_RUNS = 10
 
@@ -212,6 +212,7 @@ def run_experiment(
     grid = model if isinstance(model, GridWorld) else None
     runs = check_positive_int("runs", runs)
     episodes = check_positive_int("episodes", episodes)
+    progress = check_flag("progress", progress)
     strats = [make_strategy(s) for s in _strategy_list(strategies)]
     names = [s.name for s in strats]
     if len(set(names)) != len(names) or not names:

@@ -66,7 +66,7 @@ class GridWorld:
         danger_radius: float = 2.0,
         collision_penalty: float = 5.0,
     ):
-        obstacles = np.array(obstacles, dtype=bool)
+        obstacles = _check_obstacles(obstacles)
         if obstacles.ndim != 2 or 0 in obstacles.shape:
             raise ValueError(
                 f"obstacles must be a non-empty (H, W) array, got shape {obstacles.shape}"
@@ -186,8 +186,11 @@ class GridWorld:
     def with_cell(self, cell, kind: str) -> GridWorld:
         """A copy with one cell set to ``kind``: '.', '#', or a danger level '1'-'9'."""
         r, c = self.check_cell("cell", cell, allow_obstacle=True)
-        if kind not in ".#123456789":
-            raise ValueError(f"kind must be '.', '#' or a danger level '1'-'9', got {kind!r}")
+        allowed = "'.', '#' or a danger level '1'-'9'"
+        if not isinstance(kind, str):
+            raise TypeError(f"kind must be a one-character str, {allowed}, got {_show(kind)}")
+        if len(kind) != 1 or kind not in ".#123456789":
+            raise ValueError(f"kind must be {allowed}, got {kind!r}")
         if (r, c) in (self.start, self.goal):
             raise ValueError(f"cell {(r, c)} is the start or the goal and cannot be changed")
         obstacles, danger = self.obstacles.copy(), self.danger.copy()
@@ -363,3 +366,16 @@ class GridWorld:
         H, W = self.shape
         text = self.to_ascii() if H * W <= 60 * 60 else "(map too large to show)"
         return f"<pre title='{html.escape(repr(self))}'>{html.escape(repr(self))}\n{html.escape(text)}</pre>"
+
+
+def _check_obstacles(obstacles) -> np.ndarray:
+    """The obstacle mask as bool: bools, or numbers that are all 0 or 1 (``np.array(x,
+    dtype=bool)`` alone would make 2, NaN and any string an obstacle)."""
+    arr = np.asarray(obstacles)
+    if arr.dtype == bool:
+        return arr.copy()
+    if not np.issubdtype(arr.dtype, np.number):
+        raise TypeError(f"obstacles must be a bool array (or 0/1 numbers), got {_show(obstacles)}")
+    if not np.isin(arr, (0, 1)).all():
+        raise ValueError(f"obstacles must hold only 0/1 (or bools), got {_show(obstacles)}")
+    return arr.astype(bool)

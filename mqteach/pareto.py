@@ -31,9 +31,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import reach
-from ._checks import _show, check_gamma, check_nonnegative, check_positive_int
 from .dp import DEFAULT_GAMMA, value_iteration
 from .momdp import MOMDP, as_mdp
+from .validation import _show, check_flag, check_gamma, check_nonnegative, check_positive_int
 
 DEFAULT_TOL = 1e-7  # relative: an improvement counts if it exceeds tol * the largest |return|
 DEFAULT_MAX_POINTS = 1000
@@ -141,6 +141,7 @@ def pareto_front(
     gamma = check_gamma(gamma)
     tol = check_nonnegative("tol", tol)
     max_points = check_positive_int("max_points", max_points)
+    progress = check_flag("progress", progress)
     m = mdp.n_objectives
     start = mdp.start_distribution
     values: list[np.ndarray] = []

@@ -81,6 +81,10 @@ def energy(grid) -> np.ndarray:
     current acts: ``-(|m| + p max(0, -m . d / |m|))`` for move m, drift d and drift
     probability p of the cell left. Zero on the goal (it absorbs).
     """
+    from .gridworld import GridWorld  # gridworld imports this module
+
+    if not isinstance(grid, GridWorld):
+        raise TypeError(f"grid must be a GridWorld, got {type(grid).__name__}")
     moves = grid.moves.astype(float)  # (A, 2)
     length = np.hypot(moves[:, 0], moves[:, 1])
     cells = grid.cells

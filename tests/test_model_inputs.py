@@ -20,6 +20,9 @@ FROM_ASCII = [
     (dict(drift=(0.5, 0)), ValueError, "whole cells"),
     (dict(drift=("a", 0)), TypeError, "drift must hold whole numbers"),
     (dict(drift=(True, False)), TypeError, "drift must hold whole numbers"),
+    (dict(drift=(True, 0)), TypeError, "drift must hold whole numbers"),
+    (dict(drift=[[(0, 1)] * 2 + [(0, False)]] * 3), TypeError, "drift must hold whole numbers"),
+    (dict(drift=(1, 0), drift_prob=[[0.3, True, 0.2]] * 3), TypeError, "drift_prob"),
     (dict(drift=np.zeros((2, 2, 2), int)), ValueError, r"drift must have shape \(3, 3, 2\)"),
     (dict(drift=(1, 0), drift_prob="0.3"), TypeError, "drift_prob must be a number"),
     (dict(drift=(1, 0), drift_prob=True), TypeError, "drift_prob must be a number"),
@@ -287,3 +290,83 @@ def test_policy_agreement_refuses(changes, error, match):
     args.update(changes)
     with pytest.raises(error, match=match):
         policy_agreement(**args)
+
+
+GRID_ARRAYS = [
+    (dict(obstacles=np.full((3, 3), "x")), TypeError, "obstacles must be a bool array"),
+    (dict(obstacles=np.full((3, 3), np.nan)), ValueError, "obstacles must hold only 0/1"),
+    (dict(obstacles=2 * np.eye(3, dtype=int)[::-1]), ValueError, "obstacles must hold only 0/1"),
+]
+
+
+@pytest.mark.parametrize("changes, error, match", GRID_ARRAYS)
+def test_gridworld_refuses(changes, error, match):
+    args = dict(obstacles=np.zeros((3, 3), bool), danger=np.zeros((3, 3), int), start=(0, 0))
+    args.update(goal=(2, 2), **changes)
+    with pytest.raises(error, match=match):
+        GridWorld(**args)
+    # 0/1 numbers are an obstacle mask as well as bools
+    mask = np.array([[0, 1, 0], [0, 0, 0], [0, 0, 0]])
+    ones = GridWorld(mask, np.zeros((3, 3), int), (0, 0), (2, 2))
+    assert ones.obstacles.dtype == bool and ones.obstacles.tolist() == (mask == 1).tolist()
+
+
+WITH_CELL = [
+    (5, TypeError, "kind must be a one-character str"),
+    (None, TypeError, "kind must be a one-character str"),
+    ("", ValueError, "kind must be '.', '#' or a danger level"),
+    ("12", ValueError, "kind must be"),
+    ("x", ValueError, "kind must be"),
+]
+
+
+@pytest.mark.parametrize("kind, error, match", WITH_CELL)
+def test_with_cell_refuses(kind, error, match):
+    with pytest.raises(error, match=match):
+        GridWorld.from_ascii(SMALL).with_cell((1, 1), kind)
+
+
+MAPS = [
+    (lambda: maps.deep_sea_treasure_front(gamma=2), ValueError, r"gamma must be in \[0, 1\]"),
+    (lambda: maps.deep_sea_treasure_front(gamma="x"), TypeError, "gamma"),
+    (lambda: maps.fruit_tree_front(5, gamma=-1), ValueError, "gamma must be in"),
+    (lambda: maps.concave_route_values(2), ValueError, "gamma must be in"),
+    (lambda: maps.concave_route_values("x"), TypeError, "gamma"),
+    (lambda: maps.fruit_tree(5.0), TypeError, "depth must be the integer 5 or 6, got 5.0"),
+    (lambda: maps.fruit_tree(True), TypeError, "depth must be the integer"),
+    (lambda: maps.fruit_tree(4), ValueError, r"depth must be one of \(5, 6\)"),
+]
+
+
+@pytest.mark.parametrize("call, error, match", MAPS)
+def test_the_known_answer_models_refuse(call, error, match):
+    with pytest.raises(error, match=match):
+        call()
+
+
+def test_energy_wants_a_grid():
+    from mqteach.rewards import energy
+
+    with pytest.raises(TypeError, match="grid must be a GridWorld, got MOMDP"):
+        energy(maps.wei_ni_2019().mdp)
+
+
+@pytest.mark.parametrize("entry", ["pareto_front", "run_experiment", "evaluate"])
+@pytest.mark.parametrize("flag", ["no", 1, None])
+def test_progress_must_be_a_bool(entry, flag):
+    # "no" is truthy: a string would silently show the bar
+    import mqteach
+
+    if entry == "evaluate":
+        from mqteach.continuous import ContinuousWorld
+        from mqteach.driftworld.controllers import ConstantThrust
+        from mqteach.driftworld.evaluate import evaluate
+
+        world = ContinuousWorld.from_grid(maps.wei_ni_2019())
+        call = lambda: evaluate(world, [ConstantThrust((0.0, 0.0))], seeds=1, progress=flag)  # noqa: E731
+    elif entry == "pareto_front":
+        call = lambda: mqteach.pareto_front(hand_mdp(), progress=flag)  # noqa: E731
+    else:
+        call = lambda: mqteach.run_experiment(runs=1, episodes=2, progress=flag)  # noqa: E731
+    with pytest.raises(TypeError, match="progress must be True or False"):
+        call()

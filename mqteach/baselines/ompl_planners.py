@@ -89,7 +89,7 @@ import numpy as np
 from ..continuous import ContinuousWorld
 from ..gridworld import GridWorld
 from ..rewards import DEFAULT_WEIGHTS
-from ..validation import check_nonnegative, check_weights, short_repr
+from ..validation import check_flag, check_nonnegative, check_weights, short_repr
 from .danger_field import danger_raster
 from .plan import Plan, continuous_path_cost, unsolved
 
@@ -177,9 +177,9 @@ def plan_ompl(
         )
     if not isinstance(planner, str) or planner not in PLANNERS:
         raise ValueError(f"planner must be one of {PLANNERS}, got {short_repr(planner)}")
-    for flag, value in (("simplify", simplify), ("isolate", isolate), ("verbose", verbose)):
-        if not (isinstance(value, bool) or (flag == "simplify" and value is None)):
-            raise TypeError(f"{flag} must be True or False, got {short_repr(value)}")
+    isolate, verbose = check_flag("isolate", isolate), check_flag("verbose", verbose)
+    if simplify is not None:
+        simplify = check_flag("simplify", simplify)
     w = _objective_weights(planner, objective, weights)
     _check_seed(seed)
     iterations, time_limit, safety_timeout = _check_budgets(

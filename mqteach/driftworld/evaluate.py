@@ -16,7 +16,7 @@ from collections.abc import Callable, Iterable, Mapping
 
 import numpy as np
 
-from ..validation import check_nonnegative, short_repr
+from ..validation import check_flag, check_nonnegative, short_repr
 from .currents import make_current
 from .simulate import DT, METRICS, TIME_LIMIT, simulate
 
@@ -108,6 +108,7 @@ def evaluate(
 
     items = _controllers(controllers)
     seed_list = _seeds(seeds)
+    progress = check_flag("progress", progress)
     options = dict(current_options or {})
     make_current(current, world, strength, seed=0, **options)  # validate before the loop
     bar = _bar or tqdm(
@@ -148,6 +149,7 @@ def sweep(
 
     strengths = _strengths(strengths)
     seed_list = _seeds(seeds)
+    progress = check_flag("progress", progress)
     rows = []
     with tqdm(total=None, disable=not progress, desc=f"{current} sweep") as bar:
         for s in strengths:

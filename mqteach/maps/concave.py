@@ -28,6 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..momdp import MOMDP
+from ..validation import check_gamma
 
 CONCAVE_STATES = ("start", "north bank", "south bank", "goal")
 CONCAVE_OBJECTIVES = ("path", "safety")
@@ -66,6 +67,7 @@ def concave_front() -> MOMDP:
 def concave_route_values(gamma: float) -> dict[str, np.ndarray]:
     """The exact (path, safety) value of each route from the start, by hand:
     the first move's reward plus gamma times the second's."""
+    gamma = check_gamma(gamma)
     out = {}
     for name, pi in CONCAVE_ROUTES.items():
         s, total, discount = 0, np.zeros(2), 1.0

@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..momdp import MOMDP
+from ..validation import check_gamma
 
 DST_SIZE = 11
 DST_TREASURE_ROWS = (1, 2, 3, 4, 4, 4, 7, 7, 9, 10)  # row of the treasure in columns 0-9
@@ -98,6 +99,7 @@ def deep_sea_treasure_front(gamma: float = 0.99, treasures="convex") -> np.ndarr
     A treasure n moves away gives treasure * gamma^(n - 1) (it is collected on the
     n-th move) and a time of -(1 + gamma + ... + gamma^(n - 1)).
     """
+    gamma = check_gamma(gamma)
     values = _treasures(treasures)
     n = np.array(DST_STEPS)
     time = -np.array([np.sum(gamma ** np.arange(k)) for k in n])

@@ -16,9 +16,12 @@ the fruit table.
 
 from __future__ import annotations
 
+import numbers
+
 import numpy as np
 
 from ..momdp import MOMDP
+from ..validation import check_gamma, short_repr
 
 FRUIT_NUTRIENTS = ("protein", "carbs", "fats", "vitamins", "minerals", "water")
 
@@ -128,7 +131,9 @@ FRUITS = {5: FRUITS_DEPTH_5, 6: FRUITS_DEPTH_6}
 
 
 def _fruits(depth) -> np.ndarray:
-    if isinstance(depth, bool) or depth not in FRUITS:
+    if isinstance(depth, bool) or not isinstance(depth, numbers.Integral):
+        raise TypeError(f"depth must be the integer 5 or 6, got {short_repr(depth)}")
+    if depth not in FRUITS:
         raise ValueError(f"depth must be one of {tuple(FRUITS)}, got {depth!r}")
     return np.array(FRUITS[depth], dtype=float)
 
@@ -158,4 +163,4 @@ def fruit_tree_front(depth: int = 6, gamma: float = 0.99) -> np.ndarray:
     """(2^depth, 6) the value of each leaf from the root: its fruit times
     gamma^(depth - 1) (the fruit comes with the depth-th move). The convex
     coverage set, as MO-Gymnasium's ``FruitTreeEnv.pareto_front(gamma)``."""
-    return _fruits(depth) * gamma ** (depth - 1)
+    return _fruits(depth) * check_gamma(gamma) ** (depth - 1)
