@@ -140,7 +140,7 @@ class DriftGridEnv(gym.Env):
         )
         return (
             f"DriftGridEnv({model}, {self.mdp.n_actions} actions, objectives="
-            f"{self.objectives}, max_episode_steps={self.max_episode_steps})"
+            f"{short_repr(tuple(self.objectives), 60)}, max_episode_steps={self.max_episode_steps})"
         )
 
     def render(self):

@@ -194,7 +194,7 @@ class MOMDP:
         return f"{int((self.start > 0).sum())} states"
 
     def __repr__(self) -> str:
-        label = f"{self.name!r}, " if self.name else ""
+        label = f"{_show(self.name, 40)}, " if self.name else ""  # one line whatever the name
         objectives = ", ".join(self.objectives)
         if len(objectives) > 60:
             objectives = objectives[:57] + "..."

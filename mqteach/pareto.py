@@ -77,13 +77,13 @@ class ParetoFront:
 
     def __repr__(self) -> str:
         gamma = "" if self.gamma is None else f", gamma={self.gamma:g}"
-        names = "" if self.objectives is None else f" ({', '.join(self.objectives)})"
+        names = "" if self.objectives is None else ", ".join(self.objectives)
+        names = f" ({names[:57]}...)" if len(names) > 60 else f" ({names})" if names else ""
         note = "" if self.complete else ", INCOMPLETE"
-        text = (
+        return (
             f"ParetoFront({self.kind}, points={len(self)}, objectives={self.values.shape[1]}{names}"
             f"{gamma}, solved={self.solved}{note})"
         )
-        return text if len(text) < 200 else text[:196] + "...)"
 
     def weight_intervals(self) -> np.ndarray:
         """Two objectives only: (n, 2) the interval [low, high] of the weight ``w`` of

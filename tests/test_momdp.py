@@ -195,3 +195,23 @@ def test_import_mqteach_stays_light():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
+
+
+def test_reprs_stay_one_short_line_with_long_names():
+    from mqteach import pareto_front, run_experiment
+    from mqteach.env import DriftGridEnv
+    from mqteach.strategies import EpsilonGreedy
+
+    P = np.zeros((2, 3, 2))
+    P[:, :, 1] = 1.0
+    R = np.random.default_rng(0).normal(size=(2, 3, 6))
+    names = tuple(f"a very long objective name number {i} " * 3 for i in range(6))
+    mdp = MOMDP(P, R, np.array([False, True]), 0, objectives=names, name="n" * 300)
+    ex = run_experiment(
+        mdp, strategies=[EpsilonGreedy(name="s" * 300)], runs=1, episodes=2,
+        weights=np.ones(6), progress=False,
+    )  # fmt: skip
+    objects = (mdp, mdp.outcomes, value_iteration(mdp, np.ones(6)), pareto_front(mdp))
+    for obj in (*objects, DriftGridEnv(mdp), ex):
+        text = repr(obj)
+        assert "\n" not in text and len(text) < 200, (type(obj).__name__, len(text))
