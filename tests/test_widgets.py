@@ -412,16 +412,44 @@ def test_lab_shows_the_experiments_summary_and_the_claims(lab):
 
 
 @pytest.mark.parametrize(
-    "kwargs, match",
+    "kwargs, error, match",
     [
-        ({"episodes": 0}, "episodes must be an integer in \\[50, 3000\\], got 0"),
-        ({"episodes": 5000}, "episodes"),
-        ({"episodes": 100.0}, "episodes"),
-        ({"runs": 0}, "runs must be an integer in \\[1, 10\\]"),
-        ({"seed": -1}, "seed"),
-        ({"strategy": "sofmax"}, "strategy"),
+        ({"episodes": 0}, ValueError, "episodes must be an integer in \\[50, 3000\\], got 0"),
+        ({"episodes": 5000}, ValueError, "episodes"),
+        ({"episodes": 100.0}, TypeError, "episodes"),
+        ({"episodes": True}, TypeError, "episodes must be an integer"),
+        ({"runs": 0}, ValueError, "runs must be an integer in \\[1, 10\\]"),
+        ({"runs": "3"}, TypeError, "runs must be an integer"),
+        ({"seed": -1}, ValueError, "seed"),
+        ({"strategy": "sofmax"}, ValueError, "strategy"),
+        ({"debounce": -1}, ValueError, "debounce must be a finite number >= 0"),
+        ({"dpi": 0}, ValueError, "dpi must be an integer >= 1"),
     ],
 )
-def test_lab_refuses_what_its_sliders_cannot_show(small, kwargs, match):
-    with pytest.raises(ValueError, match=match):
-        ExplorationLab(grid=small, debounce=0, **kwargs)
+def test_lab_refuses_what_its_sliders_cannot_show(small, kwargs, error, match):
+    args = dict(grid=small, debounce=0)
+    args.update(kwargs)
+    with pytest.raises(error, match=match):
+        ExplorationLab(**args)
+
+
+@pytest.mark.parametrize(
+    "widget, kwargs, error, match",
+    [
+        ("weights", {"step": 0}, ValueError, r"step must be a finite number in \(0, 1\]"),
+        ("weights", {"step": 2}, ValueError, "step must be"),
+        ("weights", {"step": "0.1"}, TypeError, "step must be"),
+        ("weights", {"debounce": float("nan")}, ValueError, "debounce must be a finite"),
+        ("weights", {"dpi": 2.5}, TypeError, "dpi must be an integer"),
+        ("editor", {"cell_px": 0}, ValueError, "cell_px must be an integer >= 1"),
+        ("editor", {"cell_px": 2.5}, TypeError, "cell_px must be an integer"),
+        ("editor", {"levels": 0}, ValueError, "levels must be an integer >= 1"),
+        ("editor", {"levels": 10}, ValueError, r"levels must be an integer in 1..9"),
+        ("editor", {"levels": True}, TypeError, "levels must be an integer"),
+        ("editor", {"debounce": -0.1}, ValueError, "debounce"),
+    ],
+)
+def test_the_weights_explorer_and_the_map_editor_refuse(small, widget, kwargs, error, match):
+    cls = WeightsExplorer if widget == "weights" else MapEditor
+    with pytest.raises(error, match=match):
+        cls(grid=small, **kwargs)

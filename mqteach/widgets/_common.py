@@ -18,6 +18,8 @@ import time
 
 import numpy as np
 
+from ..validation import check_nonnegative, check_positive_int
+
 
 def grid_or_default(grid):
     """The widget's grid: ``grid`` (a GridWorld) or, if None, the default map."""
@@ -114,8 +116,8 @@ class Debouncer:
 
     def __init__(self, fn, delay: float = 0.02, max_wait: float = 0.25):
         self.fn = fn
-        self.delay = float(delay)
-        self.max_wait = float(max_wait)
+        self.delay = check_nonnegative("debounce", delay)
+        self.max_wait = check_nonnegative("max_wait", max_wait)
         self.pending = False
         self.runs = 0
         self.last_seconds = float("nan")  # how long the last run of fn took
@@ -184,7 +186,9 @@ class FigureImage:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
 
-        self.figure = Figure(figsize=figsize, dpi=dpi, layout="constrained")
+        self.figure = Figure(
+            figsize=figsize, dpi=check_positive_int("dpi", dpi), layout="constrained"
+        )
         self.canvas = FigureCanvasAgg(self.figure)
         self.widget = widgets.Image(format="png")
         self.widget.add_class("mqteach-plot")

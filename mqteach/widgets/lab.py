@@ -88,8 +88,10 @@ def make_lab_strategy(
 def _check_control(name: str, value) -> int:
     """An integer the slider ``name`` can show (ipywidgets would clip it silently)."""
     lo, hi = CONTROLS[name][1]["min"], CONTROLS[name][1]["max"]
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or not lo <= value <= hi:
-        raise ValueError(f"{name} must be an integer in [{lo}, {hi}], got {_show(value)}")
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise TypeError(f"{name} must be an integer in [{lo}, {hi}], got {_show(value)}")
+    if not lo <= value <= hi:
+        raise ValueError(f"{name} must be an integer in [{lo}, {hi}], got {value!r}")
     return int(value)
 
 

@@ -13,13 +13,13 @@ JupyterLab and Voila, can be used from the keyboard, and a test can click them
 from __future__ import annotations
 
 from .. import plotting
-from .._checks import check_gamma, check_probability
 from ..actions import ARROWS_8
 from ..dp import DEFAULT_GAMMA, value_iteration
 from ..gridworld import GridWorld
 from ..momdp import as_mdp
 from ..paths import most_likely_path
 from ..rewards import DEFAULT_WEIGHTS
+from ..validation import check_gamma, check_positive_int, check_probability
 from ._common import (
     Debouncer,
     LiveWidget,
@@ -77,7 +77,7 @@ class MapEditor(SafetyWeight, LiveWidget):
         import ipywidgets as widgets
 
         grid = grid_or_default(grid)
-        if isinstance(levels, bool) or not isinstance(levels, int) or not 1 <= levels <= 9:
+        if check_positive_int("levels", levels) > 9:
             raise ValueError(f"levels must be an integer in 1..9, got {levels!r}")
         self.original = grid
         self._grid = grid
@@ -95,7 +95,7 @@ class MapEditor(SafetyWeight, LiveWidget):
         self.reset_button = widgets.Button(description="reset map", icon="undo")
         self._make_readouts()
         H, W = grid.shape
-        size = f"{int(cell_px)}px"
+        size = f"{check_positive_int('cell_px', cell_px)}px"
         self.buttons = [
             [
                 widgets.Button(

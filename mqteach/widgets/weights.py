@@ -11,13 +11,13 @@ recompute on every slider step.
 from __future__ import annotations
 
 from .. import plotting
-from .._checks import check_gamma, check_probability
 from ..dp import DEFAULT_GAMMA, value_iteration
 from ..gridworld import GridWorld
 from ..momdp import as_mdp
 from ..pareto import pareto_front
 from ..paths import most_likely_path
 from ..rewards import DEFAULT_WEIGHTS, OBJECTIVES
+from ..validation import check_gamma, check_probability, check_real
 from ._common import (
     Debouncer,
     FigureImage,
@@ -73,7 +73,7 @@ class WeightsExplorer(SafetyWeight, LiveWidget):
             value=safety_weight,
             min=0.0,
             max=1.0,
-            step=step,
+            step=check_real("step", step, 0.0, 1.0, low_open=True),
             description="safety weight",
             readout_format=".2f",
             continuous_update=True,
