@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import tempfile
 from pathlib import Path
 
 from .validation import check_positive_int, check_real, describe_range
@@ -25,24 +26,27 @@ def _named(fn, name: str):
     return fn
 
 
-def integer(minimum: int = 1):
-    """An integer >= ``minimum`` (``"3"``; not ``"3.0"``, ``"1e3"`` or ``""``)."""
+def integer(minimum: int = 1, maximum: int | None = None):
+    """An integer >= ``minimum`` (and <= ``maximum`` if given) (``"3"``; not ``"3.0"``,
+    ``"1e3"`` or ``""``)."""
+    allowed = f">= {minimum}" if maximum is None else f"in [{minimum}, {maximum}]"
 
     def parse(text: str) -> int:
         try:
             value = int(text)
         except ValueError:
             raise argparse.ArgumentTypeError(
-                f"must be an integer >= {minimum}, got {text!r}"
+                f"must be an integer {allowed}, got {text!r}"
             ) from None
         try:
-            return check_positive_int("value", value, minimum)
+            check_positive_int("value", value, minimum)
         except ValueError:
-            raise argparse.ArgumentTypeError(
-                f"must be an integer >= {minimum}, got {text}"
-            ) from None
+            raise argparse.ArgumentTypeError(f"must be an integer {allowed}, got {text}") from None
+        if maximum is not None and value > maximum:
+            raise argparse.ArgumentTypeError(f"must be an integer {allowed}, got {text}")
+        return value
 
-    return _named(parse, f"integer >= {minimum}")
+    return _named(parse, f"integer {allowed}")
 
 
 positive_int = integer(1)
@@ -77,8 +81,21 @@ def _writable_ancestor(path: Path) -> str | None:
         anc = anc.parent
     if not anc.is_dir():
         return f"{str(anc)!r} is a file, not a directory"
-    if not os.access(anc, os.W_OK | os.X_OK):
-        return f"the directory {str(anc)!r} is not writable"
+    return _cannot_write_into(anc)
+
+
+def _cannot_write_into(directory: Path) -> str | None:
+    """Why no file can be created in ``directory``, or None. ``os.access`` answers for
+    permissions only (always yes for root); creating and removing a temporary file also
+    finds read-only file systems, /proc and /sys, quotas."""
+    if not os.access(directory, os.W_OK | os.X_OK):
+        return f"the directory {str(directory)!r} is not writable"
+    try:
+        fd, name = tempfile.mkstemp(prefix=".mqteach-write-check-", dir=directory)
+    except OSError as exc:
+        return f"the directory {str(directory)!r} is not writable ({exc.strerror})"
+    os.close(fd)
+    os.unlink(name)
     return None
 
 
@@ -129,10 +146,9 @@ def output_file(suffixes=()):
             raise argparse.ArgumentTypeError(
                 f"cannot write {text!r}: the directory {str(parent)!r} does not exist"
             )
-        if not os.access(parent, os.W_OK | os.X_OK):
-            raise argparse.ArgumentTypeError(
-                f"cannot write {text!r}: the directory {str(parent)!r} is not writable"
-            )
+        problem = _cannot_write_into(parent)
+        if problem:
+            raise argparse.ArgumentTypeError(f"cannot write {text!r}: {problem}")
         return path
 
     return _named(parse, "file")

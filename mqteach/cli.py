@@ -35,7 +35,7 @@ COMMANDS = {
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 EXIT_STATUS = """exit status:
   0    success
-  1    failure while running (an output that could not be written, a bug);
+  1    failure while running (an output that could not be written, memory, a bug);
        the previous outputs are left as they were
   2    usage error: a missing or bad argument (nothing was computed or written)
   130  interrupted (Ctrl-C); the previous outputs are left as they were"""
@@ -116,6 +116,9 @@ def main(argv=None) -> int:
         if show_traceback:
             raise
         where = f"mqteach {name}" if name else "mqteach"
+        if isinstance(exc, MemoryError):  # the machine's limit, not a bug
+            print(f"{where}: error: out of memory ({exc or 'MemoryError'})", file=sys.stderr)
+            return EXIT_FAILURE
         kind = "error" if isinstance(exc, OSError | ValueError | TypeError) else "internal error"
         print(f"{where}: {kind}: {exc}", file=sys.stderr)
         if kind == "internal error":

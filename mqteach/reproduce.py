@@ -36,6 +36,13 @@ FIGURES = ("fig2_paths.png", "fig3_learning_curves.png", "fig4_policies.png")
 TABLES = ("claims.md", "claims.json")
 OUTPUTS = FIGURES + TABLES
 
+# Every episode of every run is kept (steps, returns, collisions, exploration: about 40
+# bytes) for each of the three strategies, and the run seeds are made up front: these
+# bound a run to about 1.2 GB and a few minutes (the paper's is 10 x 1000).
+MAX_RUNS = 1000
+MAX_EPISODES = 1_000_000
+MAX_TOTAL_EPISODES = 10_000_000  # runs x episodes, per strategy
+
 LABELS = {
     "epsilon-greedy": "standard MQ-Learning (epsilon-greedy)",
     "adaptive-epsilon": "adaptive MQ-Learning (adaptive epsilon)",
@@ -52,17 +59,30 @@ def add_arguments(parser) -> None:
         "command, which is replaced as a whole (default: figures)",
     )
     parser.add_argument(
-        "--runs", type=argtypes.positive_int, default=DEFAULT_RUNS, help="runs per strategy"
+        "--runs",
+        type=argtypes.integer(1, MAX_RUNS),
+        default=DEFAULT_RUNS,
+        help=f"runs per strategy, 1 to {MAX_RUNS}",
     )
     parser.add_argument(
         "--episodes",
-        type=argtypes.integer(2),
+        type=argtypes.integer(2, MAX_EPISODES),
         default=DEFAULT_EPISODES,
-        help=f"episodes per run, >= 2 (claims compare the first and last {LAST} episodes, "
-        "or halves of a shorter run)",
+        help=f"episodes per run, 2 to {MAX_EPISODES:,} and runs x episodes at most "
+        f"{MAX_TOTAL_EPISODES:,} (claims compare the first and last {LAST} episodes, or "
+        "halves of a shorter run)",
     )
     parser.add_argument("--seed", type=argtypes.seed, default=0, help="root seed of the runs, >= 0")
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+
+
+def check_arguments(args, parser) -> None:
+    """What no single argument's type can check (called before anything runs)."""
+    if args.runs * args.episodes > MAX_TOTAL_EPISODES:
+        parser.error(
+            f"argument --episodes: runs x episodes must be at most {MAX_TOTAL_EPISODES:,} "
+            f"(each episode is kept in memory), got {args.runs} x {args.episodes}"
+        )
 
 
 def claims_window(episodes: int) -> int:

@@ -14,7 +14,8 @@ from hypothesis import strategies as st
 
 from mqteach import argtypes, cli, outputs, reproduce
 from mqteach.cli import EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, main
-from mqteach.driftworld.cli import MAX_STRENGTH, MAX_TIME_LIMIT
+from mqteach.driftworld.cli import MAX_SEEDS, MAX_STRENGTH, MAX_TIME_LIMIT
+from mqteach.reproduce import MAX_RUNS
 
 TINY = ["--runs", "1", "--episodes", "3", "--no-progress"]  # about 3 s
 
@@ -35,14 +36,25 @@ PROBES = [
     (["bogus"], 2, "invalid choice"),
     (["--runs", "3"], 2, "invalid choice"),
     (["reproduce", "--bogus"], 2, "unrecognized arguments"),
-    (["reproduce", "--runs", "0"], 2, "--runs: must be an integer >= 1, got 0"),
+    (["reproduce", "--runs", "0"], 2, "--runs: must be an integer in [1, 1000], got 0"),
     (["reproduce", "--runs", "-3"], 2, "--runs"),
     (["reproduce", "--runs", "1.5"], 2, "--runs: must be an integer"),
+    (
+        ["reproduce", "--runs", "10000000000000000000000"],
+        2,
+        "--runs: must be an integer in [1, 1000]",
+    ),
+    (
+        ["reproduce", "--episodes", "100000000000"],
+        2,
+        "--episodes: must be an integer in [2, 1000000]",
+    ),
+    (["reproduce", "--runs", "1000", "--episodes", "100000"], 2, "runs x episodes must be at most"),
     (["reproduce", "--runs", "x"], 2, "--runs"),
     (["reproduce", "--runs", ""], 2, "--runs"),
     (["reproduce", "--runs"], 2, "expected one argument"),
-    (["reproduce", "--episodes", "0"], 2, "--episodes: must be an integer >= 2"),
-    (["reproduce", "--episodes", "1"], 2, "--episodes: must be an integer >= 2, got 1"),
+    (["reproduce", "--episodes", "0"], 2, "--episodes: must be an integer in [2, 1000000]"),
+    (["reproduce", "--episodes", "1"], 2, "--episodes: must be an integer in [2, 1000000], got 1"),
     (["reproduce", "--episodes", "1e3"], 2, "--episodes"),
     (["reproduce", "--seed", "-1"], 2, "--seed: must be an integer >= 0, got -1"),
     (["reproduce", "--seed", "nan"], 2, "--seed"),
@@ -66,7 +78,9 @@ PROBES = [
     (["drift", "--time-limit", "0"], 2, "--time-limit"),
     (["drift", "--time-limit", "-5"], 2, "--time-limit"),
     (["drift", "--time-limit", "1e9"], 2, f"{MAX_TIME_LIMIT:g}"),
-    (["drift", "--seeds", "0"], 2, "--seeds: must be an integer >= 1"),
+    (["drift", "--seeds", "0"], 2, "--seeds: must be an integer in [1, 10000]"),
+    (["drift", "--seeds", "100000000000000000000000"], 2, "--seeds: must be an integer in"),
+    (["drift", "--episodes", "100000000000000000000000"], 2, "--episodes: must be an integer in"),
     (["drift", "--episodes", "0"], 2, "--episodes"),
     (["drift", "--current", "tornado"], 2, "--current: invalid choice"),
     (["drift", "--controllers", "magic"], 2, "--controllers: invalid choice"),
@@ -144,6 +158,43 @@ def test_reproduce_refuses_an_unwritable_place_before_computing(tmp_path, monkey
     monkeypatch.setattr(argtypes.os, "access", lambda path, mode: False)
     code, _, err = run_main(["reproduce", "--out", str(tmp_path / "out"), *TINY])
     assert code == EXIT_USAGE and "is not writable" in err and not ran
+
+
+@pytest.mark.parametrize("command", ["reproduce", "drift"])
+def test_a_place_where_no_file_can_be_created_is_refused_before_computing(
+    tmp_path, monkeypatch, command
+):
+    # Root passes os.access everywhere; a read-only file system (or /proc) is found by
+    # creating a file there, which fails.
+    def read_only(*args, **kwargs):
+        raise OSError(30, "Read-only file system")
+
+    ran = []
+    monkeypatch.setattr(reproduce, "run_experiment", lambda *a, **k: ran.append(1))
+    monkeypatch.setattr(argtypes.tempfile, "mkstemp", read_only)
+    if command == "reproduce":
+        argv = ["reproduce", "--out", str(tmp_path / "out"), *TINY]
+    else:
+        argv = ["drift", "--csv", str(tmp_path / "rows.csv"), "--seeds", "1"]
+    code, _, err = run_main(argv)
+    assert code == EXIT_USAGE and "is not writable (Read-only file system)" in err and not ran
+    assert os.listdir(tmp_path) == []
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="no /proc here")
+def test_proc_is_refused_as_an_output_place():
+    code, _, err = run_main(["reproduce", "--out", "/proc/mqteach-out", *TINY])
+    assert code == EXIT_USAGE and "is not writable" in err
+
+
+def test_out_of_memory_is_a_failure_not_a_bug(tmp_path, monkeypatch):
+    def too_big(*args, **kwargs):
+        raise MemoryError("Unable to allocate 745. GiB for an array")
+
+    monkeypatch.setattr(reproduce, "run_experiment", too_big)
+    code, _, err = run_main(["reproduce", "--out", str(tmp_path / "o"), *TINY])
+    assert code == EXIT_FAILURE and "out of memory (Unable to allocate 745. GiB" in err
+    assert "bug" not in err and "Traceback" not in err
 
 
 def test_a_failed_rerun_leaves_the_previous_results_whole(tmp_path, monkeypatch):
@@ -232,10 +283,10 @@ def parse(argv):
             return exc.code
 
 
-@given(st.integers(min_value=-(10**30), max_value=10**30))
-def test_runs_is_accepted_exactly_when_a_positive_integer(n):
-    got = parse(["reproduce", "--runs", str(n)])
-    if n >= 1:
+@given(st.integers(min_value=-(10**30), max_value=10**30) | st.integers(-5, 2 * MAX_RUNS))
+def test_runs_is_accepted_exactly_when_an_integer_in_range(n):
+    got = parse(["reproduce", "--runs", str(n), "--episodes", "2"])
+    if 1 <= n <= MAX_RUNS:
         assert got.runs == n
     else:
         assert got == EXIT_USAGE
@@ -246,9 +297,9 @@ def test_any_text_for_a_count_is_a_count_or_a_usage_error(text):
     got = parse(["drift", "--seeds", text])
     if got == EXIT_USAGE:
         with contextlib.suppress(ValueError):
-            assert int(text) < 1
+            assert not 1 <= int(text) <= MAX_SEEDS
     else:
-        assert got.seeds == int(text) >= 1
+        assert 1 <= got.seeds == int(text) <= MAX_SEEDS
 
 
 @given(st.floats(allow_nan=True, allow_infinity=True))

@@ -21,6 +21,7 @@ import importlib.util
 import sys
 
 from .. import argtypes
+from ..learner import DEFAULT_EPISODES
 from ..outputs import atomic_file
 from ..rewards import DEFAULT_WEIGHTS
 from ..validation import check_weights
@@ -36,6 +37,8 @@ TOP_SPEED = Robot().top_speed  # m/s, of the default robot every controller driv
 MAX_STRENGTH = 5.0 * TOP_SPEED
 MAX_TIME_LIMIT = 3600.0  # s: an hour of simulated time, 72,000 steps of DT
 FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
+MAX_SEEDS = 10_000  # episodes per controller and strength: up to 1800 physics steps each
+MAX_EPISODES = 1_000_000  # training episodes of a learned policy (as mqteach reproduce)
 
 COLUMNS = ("strength", "controller", *SUMMARY)
 
@@ -53,10 +56,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--seeds",
-        type=argtypes.positive_int,
+        type=argtypes.integer(1, MAX_SEEDS),
         default=20,
         metavar="N",
-        help="episodes per controller (seeds 0..N-1)",
+        help=f"episodes per controller (seeds 0..N-1), 1 to {MAX_SEEDS:,}",
     )
     parser.add_argument(
         "--controllers",
@@ -78,9 +81,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--episodes",
-        type=argtypes.positive_int,
-        default=1000,
-        help="training episodes of learned policies",
+        type=argtypes.integer(1, MAX_EPISODES),
+        default=DEFAULT_EPISODES,
+        help=f"training episodes of learned policies, 1 to {MAX_EPISODES:,}",
     )
     parser.add_argument(
         "--time-limit",
