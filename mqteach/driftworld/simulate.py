@@ -25,7 +25,7 @@ Metrics (one episode):
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -104,6 +104,45 @@ def simulate(
     """
     from .world import PhysicsWorld
 
+    robot, dt, time_limit, start_jitter, start = _checked(
+        world, current, robot, dt, time_limit, start_jitter, start
+    )
+    start_rng, ctrl_rng = episode_rngs(seed)
+    # Uniform in a disc: radius sqrt(U) R, angle uniform.
+    rad = start_jitter * world.cell_size * math.sqrt(start_rng.random())
+    ang = 2 * math.pi * start_rng.random()
+    start = (start[0] + rad * math.cos(ang), start[1] + rad * math.sin(ang))
+    phys = PhysicsWorld(world, robot, position=start)
+    controller.reset(world, robot, ctrl_rng)
+    run = _run(phys, world, current, controller, robot, start, dt, int(round(time_limit / dt)))
+    positions = np.column_stack([run.xs, run.ys])
+    # int danger dt over the states after each step (exact field, not a raster)
+    near = float(world.danger(positions[1:, 0], positions[1:, 1]).sum()) * dt
+    gx, gy = world.goal
+    metrics = {
+        "success": run.success,
+        "time_to_goal": run.steps * dt if run.success else float("nan"),
+        "collisions": phys.collisions,
+        "contact_time": run.contact,
+        "unsafe_time": run.unsafe,
+        "unsafe_exposure": run.exposure,
+        "danger_exposure": near,
+        "path_length": run.length,
+        "energy": run.energy,
+        "final_distance": math.hypot(run.x - gx, run.y - gy),
+    }
+    return Episode(
+        label=getattr(controller, "label", type(controller).__name__),
+        times=np.arange(run.steps + 1) * dt,
+        positions=positions,
+        thrusts=np.column_stack([run.fxs, run.fys]) if run.fxs else np.zeros((0, 2)),
+        collision_counts=np.array(run.hits, dtype=np.int64),
+        metrics=metrics,
+    )
+
+
+def _checked(world, current, robot, dt, time_limit, start_jitter, start):
+    """simulate's arguments, checked: (robot, dt, time_limit, start_jitter, start)."""
     robot = Robot() if robot is None else robot
     if not isinstance(robot, Robot):
         raise TypeError(f"robot must be a Robot, got {type(robot).__name__}")
@@ -117,25 +156,41 @@ def simulate(
             "current must be made over the same world (make_current(name, world, ...))"
         )
     if start is None:
-        start = world.start
-    else:
-        try:
-            start = (float(start[0]), float(start[1]))
-        except (TypeError, ValueError, IndexError):
-            raise TypeError(f"start must be an (x, y) pair in metres, got {start!r}") from None
-        if not bool(world.is_free(*start, robot.radius)):
-            raise ValueError(
-                f"start {start} must leave the robot's disc (radius {robot.radius} m) free of "
-                "obstacles and inside the world"
-            )
-    start_rng, ctrl_rng = episode_rngs(seed)
-    # Uniform in a disc: radius sqrt(U) R, angle uniform.
-    rad = start_jitter * world.cell_size * math.sqrt(start_rng.random())
-    ang = 2 * math.pi * start_rng.random()
-    start = (start[0] + rad * math.cos(ang), start[1] + rad * math.sin(ang))
-    phys = PhysicsWorld(world, robot, position=start)
-    controller.reset(world, robot, ctrl_rng)
+        return robot, dt, time_limit, start_jitter, world.start
+    try:
+        start = (float(start[0]), float(start[1]))
+    except (TypeError, ValueError, IndexError):
+        raise TypeError(f"start must be an (x, y) pair in metres, got {start!r}") from None
+    if not bool(world.is_free(*start, robot.radius)):
+        raise ValueError(
+            f"start {start} must leave the robot's disc (radius {robot.radius} m) free of "
+            "obstacles and inside the world"
+        )
+    return robot, dt, time_limit, start_jitter, start
 
+
+@dataclass
+class _Run:
+    """What the control loop of one episode accumulates (see :func:`_run`)."""
+
+    xs: list
+    ys: list
+    fxs: list = field(default_factory=list)
+    fys: list = field(default_factory=list)
+    hits: list = field(default_factory=lambda: [0])
+    energy: float = 0.0
+    length: float = 0.0
+    unsafe: float = 0.0
+    exposure: float = 0.0
+    contact: float = 0.0
+    success: bool = False
+    steps: int = 0
+    x: float = 0.0
+    y: float = 0.0
+
+
+def _run(phys, world, current, controller, robot, start, dt, n_steps) -> _Run:
+    """The control loop: at most ``n_steps`` steps of ``dt``, until the goal."""
     body, space = phys.body, phys.space
     H, W = world.grid.shape
     level = world.grid.danger.tolist()
@@ -143,12 +198,8 @@ def simulate(
     gx, gy = world.goal
     goal_r = world.goal_radius
     c_drag = robot.drag
-    n_steps = int(round(time_limit / dt))
-    xs, ys, fxs, fys, hits = [start[0]], [start[1]], [], [], [0]
-    energy = length = unsafe = exposure = contact = 0.0
-    success = False
+    run = _Run(xs=[start[0]], ys=[start[1]])
     x, y = start
-    steps = 0
     for k in range(n_steps):
         t = k * dt
         vx, vy = body.velocity
@@ -157,45 +208,24 @@ def simulate(
         # m dv/dt = F + c (u - v)
         body.force = (fx + c_drag * (u - vx), fy + c_drag * (v - vy))
         space.step(dt)
-        steps = k + 1
+        run.steps = k + 1
         nx, ny = body.position
-        length += math.hypot(nx - x, ny - y)
+        run.length += math.hypot(nx - x, ny - y)
         x, y = nx, ny
-        xs.append(x)
-        ys.append(y)
-        fxs.append(fx)
-        fys.append(fy)
-        hits.append(phys.contacts["collisions"])
-        energy += math.hypot(fx, fy) * dt
+        run.xs.append(x)
+        run.ys.append(y)
+        run.fxs.append(fx)
+        run.fys.append(fy)
+        run.hits.append(phys.contacts["collisions"])
+        run.energy += math.hypot(fx, fy) * dt
         lv = level[min(max(int(y // cs), 0), H - 1)][min(max(int(x // cs), 0), W - 1)]
         if lv:
-            unsafe += dt
-            exposure += lv * dt
+            run.unsafe += dt
+            run.exposure += lv * dt
         if phys.touching:
-            contact += dt
+            run.contact += dt
         if math.hypot(x - gx, y - gy) <= goal_r:
-            success = True
+            run.success = True
             break
-    positions = np.column_stack([xs, ys])
-    # int danger dt over the states after each step (exact field, not a raster)
-    near = float(world.danger(positions[1:, 0], positions[1:, 1]).sum()) * dt
-    metrics = {
-        "success": success,
-        "time_to_goal": steps * dt if success else float("nan"),
-        "collisions": phys.collisions,
-        "contact_time": contact,
-        "unsafe_time": unsafe,
-        "unsafe_exposure": exposure,
-        "danger_exposure": near,
-        "path_length": length,
-        "energy": energy,
-        "final_distance": math.hypot(x - gx, y - gy),
-    }
-    return Episode(
-        label=getattr(controller, "label", type(controller).__name__),
-        times=np.arange(steps + 1) * dt,
-        positions=positions,
-        thrusts=np.column_stack([fxs, fys]) if fxs else np.zeros((0, 2)),
-        collision_counts=np.array(hits, dtype=np.int64),
-        metrics=metrics,
-    )
+    run.x, run.y = x, y
+    return run
