@@ -28,11 +28,11 @@ from functools import cached_property
 import numpy as np
 
 from . import reach
-from ._checks import _show, check_nonnegative
 from .actions import moves
 from .drift import check_drift, check_drift_prob, land_many
 from .momdp import MOMDP, Outcomes
 from .rewards import OBJECTIVES, move_rewards, safety_penalty
+from .validation import _show, check_bool_array, check_nonnegative
 
 MAP_CHARS = "#SG.123456789"
 
@@ -66,7 +66,7 @@ class GridWorld:
         danger_radius: float = 2.0,
         collision_penalty: float = 5.0,
     ):
-        obstacles = _check_obstacles(obstacles)
+        obstacles = check_bool_array("obstacles", obstacles)
         if obstacles.ndim != 2 or 0 in obstacles.shape:
             raise ValueError(
                 f"obstacles must be a non-empty (H, W) array, got shape {obstacles.shape}"
@@ -366,16 +366,3 @@ class GridWorld:
         H, W = self.shape
         text = self.to_ascii() if H * W <= 60 * 60 else "(map too large to show)"
         return f"<pre title='{html.escape(repr(self))}'>{html.escape(repr(self))}\n{html.escape(text)}</pre>"
-
-
-def _check_obstacles(obstacles) -> np.ndarray:
-    """The obstacle mask as bool: bools, or numbers that are all 0 or 1 (``np.array(x,
-    dtype=bool)`` alone would make 2, NaN and any string an obstacle)."""
-    arr = np.asarray(obstacles)
-    if arr.dtype == bool:
-        return arr.copy()
-    if not np.issubdtype(arr.dtype, np.number):
-        raise TypeError(f"obstacles must be a bool array (or 0/1 numbers), got {_show(obstacles)}")
-    if not np.isin(arr, (0, 1)).all():
-        raise ValueError(f"obstacles must hold only 0/1 (or bools), got {_show(obstacles)}")
-    return arr.astype(bool)

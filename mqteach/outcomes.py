@@ -12,7 +12,7 @@ from functools import cached_property
 
 import numpy as np
 
-from ._checks import _show
+from .validation import _show, check_bool_array
 
 _ATOL = 1e-9
 PROB_TOL = 1e-8  # how far from 1 a sum of probabilities may be
@@ -43,7 +43,7 @@ class Outcomes:
         ns = np.asarray(self.next_state)
         prob = np.asarray(self.prob, dtype=float)
         reward = np.asarray(self.reward, dtype=float)
-        collision = np.asarray(self.collision, dtype=bool)
+        collision = check_bool_array("outcomes collision", self.collision)
         if ns.ndim != 3 or prob.shape != ns.shape or collision.shape != ns.shape:
             raise ValueError(
                 "outcomes next_state, prob and collision must share one shape (S, A, K), got "

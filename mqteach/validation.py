@@ -165,6 +165,19 @@ def check_mask(name: str, value, n: int) -> np.ndarray:
     return arr
 
 
+def check_bool_array(name: str, value) -> np.ndarray:
+    """A bool array, given as bools or as numbers that are all 0 or 1 (``np.array(x,
+    dtype=bool)`` alone would make 2, NaN and any string True)."""
+    arr = np.asarray(value)
+    if arr.dtype == bool:
+        return arr.copy()
+    if not np.issubdtype(arr.dtype, np.number):
+        raise TypeError(f"{name} must be a bool array (or 0/1 numbers), got {short_repr(value)}")
+    if not np.isin(arr, (0, 1)).all():
+        raise ValueError(f"{name} must hold only 0/1 (or bools), got {short_repr(value)}")
+    return arr.astype(bool)
+
+
 def check_actions(name: str, value, n_states: int, n_actions: int) -> np.ndarray:
     """A deterministic policy: an (n_states,) integer array of actions in [0, n_actions)."""
     arr = np.asarray(value)
@@ -213,6 +226,7 @@ _show = short_repr
 
 __all__ = [
     "check_actions",
+    "check_bool_array",
     "check_flag",
     "check_gamma",
     "check_mask",

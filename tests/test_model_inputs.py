@@ -299,6 +299,15 @@ GRID_ARRAYS = [
 ]
 
 
+@pytest.mark.parametrize("collision", [np.full((2, 1, 1), 3), np.full((2, 1, 1), "x")])
+def test_outcomes_collision_must_be_bools(collision):
+    from mqteach import Outcomes
+
+    error = TypeError if collision.dtype.kind == "U" else ValueError
+    with pytest.raises(error, match="outcomes collision must"):
+        Outcomes(np.ones((2, 1, 1), int), np.ones((2, 1, 1)), np.zeros((2, 1, 1, 2)), collision)
+
+
 @pytest.mark.parametrize("changes, error, match", GRID_ARRAYS)
 def test_gridworld_refuses(changes, error, match):
     args = dict(obstacles=np.zeros((3, 3), bool), danger=np.zeros((3, 3), int), start=(0, 0))
