@@ -41,17 +41,18 @@ print(json.dumps({
 """
 
 
+def run_fresh(code: str) -> dict:
+    """The JSON line ``code`` prints last, run in a fresh interpreter (its own peak memory)."""
+    out = subprocess.run(
+        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True,
+        timeout=900,
+    )  # fmt: skip
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
 @pytest.mark.slow
 def test_a_200_by_200_map_solves_and_trains_under_1_gb():
-    out = subprocess.run(
-        [sys.executable, "-c", CODE],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        check=True,
-        timeout=600,
-    )
-    r = json.loads(out.stdout.strip().splitlines()[-1])
+    r = run_fresh(CODE)
     assert 35_000 < r["states"] < 40_000
     assert not r["dense_built"]
     assert r["residual"] < 1e-9
@@ -123,15 +124,7 @@ print(json.dumps({
 
 @pytest.mark.slow
 def test_the_experiments_measures_and_the_front_work_on_a_200_by_200_map():
-    out = subprocess.run(
-        [sys.executable, "-c", METRICS_CODE],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        check=True,
-        timeout=900,
-    )
-    r = json.loads(out.stdout.strip().splitlines()[-1])
+    r = run_fresh(METRICS_CODE)
     assert r["reaches"] and r["steps_ok"] and r["path_len"] > 199  # 199 moves at least
     assert r["collisions"] == 0
     assert r["expected_steps"] == pytest.approx(r["forward_steps"], rel=1e-9)
