@@ -124,19 +124,23 @@ def measure_in_subprocess(size: int) -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def env_steps_per_second(model, steps: int = 20_000) -> float:
+def env_steps_per_second(model, steps: int = 20_000, repeat: int = 5) -> float:
+    """Random-action steps per second, the best of ``repeat`` runs (one run of 0.15 s
+    varied by 1.5x on a shared machine, so one run is not a measurement)."""
     from mqteach import DriftGridEnv
 
     env = DriftGridEnv(model)
     rng = np.random.default_rng(0)
-    actions = rng.integers(env.action_space.n, size=steps)
-    env.reset(seed=0)
-    t0 = time.perf_counter()
-    for a in actions:
-        _, _, terminated, truncated, _ = env.step(int(a))
-        if terminated or truncated:
-            env.reset()
-    return steps / (time.perf_counter() - t0)
+    actions = [int(a) for a in rng.integers(env.action_space.n, size=steps)]
+
+    def run():
+        env.reset(seed=0)
+        for a in actions:
+            _, _, terminated, truncated, _ = env.step(a)
+            if terminated or truncated:
+                env.reset()
+
+    return steps / best_of(run, repeat=repeat)
 
 
 def main(argv=None) -> int:
@@ -156,8 +160,10 @@ def main(argv=None) -> int:
 
     grid = generated_map(200)
     default = maps.wei_ni_2019()
-    small_rate = env_steps_per_second(default)
-    big_rate = env_steps_per_second(grid)
+    # Alternated, best of each: the machine's load drifts during the run.
+    rates = [(env_steps_per_second(default, repeat=3), env_steps_per_second(grid, repeat=3))]
+    rates += [(env_steps_per_second(default, repeat=3), env_steps_per_second(grid, repeat=3))]
+    small_rate, big_rate = (max(r) for r in zip(*rates))
     print(row("DriftGridEnv steps/s, default map", small_rate, "/s"))
     print(
         row("DriftGridEnv steps/s, 200x200", big_rate, "/s")
