@@ -62,20 +62,27 @@ def register_when_gymnasium_loads() -> None:
 
 
 class _AfterGymnasiumImport(importlib.abc.MetaPathFinder):
-    """Finds nothing itself: when ``gymnasium`` is about to be imported, it removes
-    itself, lets the other finders find Gymnasium and has its loader call
-    :func:`register_envs` once Gymnasium's ``__init__`` has run."""
+    """Finds nothing itself: when ``gymnasium`` is looked up, it lets the other finders
+    find it and has the loader call :func:`register_envs` once Gymnasium's ``__init__``
+    has run; it leaves ``sys.meta_path`` then. (A look-up that imports nothing, such as
+    ``importlib.util.find_spec("gymnasium")``, leaves it in place for the real import.)"""
+
+    _busy = False
 
     def find_spec(self, fullname, path=None, target=None):
-        if fullname != "gymnasium":
+        if fullname != "gymnasium" or self._busy:
             return None
-        sys.meta_path[:] = [f for f in sys.meta_path if f is not self]
-        spec = importlib.util.find_spec(fullname)
+        self._busy = True
+        try:
+            spec = importlib.util.find_spec(fullname)  # the other finders' answer
+        finally:
+            self._busy = False
         if spec is None or not hasattr(spec.loader, "exec_module"):
             return spec
         run_module = spec.loader.exec_module
 
         def exec_module(module):
+            sys.meta_path[:] = [f for f in sys.meta_path if f is not self]
             run_module(module)
             try:
                 register_envs()

@@ -112,6 +112,9 @@ def test_registered_for_gym_make_after_import_mqteach_or_with_the_module_prefix(
         "import mqteach, gymnasium as gym\ne = gym.make('mqteach/DriftGrid-v0')",
         "import mqteach\nfrom gymnasium.spaces import Discrete\nimport gymnasium as gym\n"
         "e = gym.make('mqteach/DriftGrid-v0')",
+        # a look-up that imports nothing (an optional-dependency check) changes nothing
+        "import mqteach, importlib.util\nimportlib.util.find_spec('gymnasium')\n"
+        "import gymnasium as gym\ne = gym.make('mqteach/DriftGrid-v0')",
         "import gymnasium as gym\ne = gym.make('mqteach:mqteach/DriftGrid-v0')",
         "import mqteach, gymnasium as gym\ne = gym.make('mqteach:mqteach/DriftGrid-v0')",
         "import mqteach.env, gymnasium as gym\ne = gym.make('mqteach/DriftGrid-v0')",
