@@ -4,42 +4,54 @@
 strategy's rule on SOF(Q(s, .)), observe the vector reward and next state, and apply
 the vector TD update of :mod:`mqteach.td` to all m objectives. It accepts
 
-* a :class:`~mqteach.gridworld.GridWorld`, a :class:`~mqteach.momdp.MOMDP` or a
-  :class:`~mqteach.env.DriftGridEnv` (possibly wrapped): the fast path, a compiled
-  loop (:mod:`mqteach._fastloop`) sampling ``mdp.outcomes``, the same arrays the
-  environment samples from;
-* any other Gymnasium environment with Discrete observations and actions and
-  vector rewards (MO-Gymnasium's convention): a plain Python loop over ``env.step``
-  built from the pure functions of :mod:`mqteach.selection` and :mod:`mqteach.td`.
+* a :class:`~mqteach.gridworld.GridWorld`, a :class:`~mqteach.momdp.MOMDP` or an
+  unwrapped :class:`~mqteach.env.DriftGridEnv` (also behind Gymnasium's bookkeeping
+  wrappers ``TimeLimit``, ``OrderEnforcing``, ``PassiveEnvChecker``, as ``gym.make``
+  returns it): the fast path, the compiled loop of :mod:`mqteach.kernel` sampling
+  ``mdp.outcomes``, the same arrays the environment samples from;
+* any other Gymnasium environment with Discrete observations and actions and vector
+  rewards (MO-Gymnasium's convention), and a DriftGridEnv behind any other wrapper: a
+  plain Python loop over ``env.step``, so every wrapper acts (a reward wrapper changes
+  what is learned). It calls the same selection rule and TD update as the kernel.
 
-Defaults: weights (0.5, 0.5); alpha = 0.5 (0.1 learns too slowly for 1000 episodes
-on the default map: optimistic zero values take many visits to wear off); gamma =
-:data:`mqteach.dp.DEFAULT_GAMMA` (0.95); Q initialised to 0 (optimistic: every real
-return is negative, so untried actions look best); episodes cut after ``max_steps`` =
-1000 steps (the step limit of :class:`~mqteach.env.DriftGridEnv`; a cut episode
-bootstraps its last step, it does not end in a terminal state). Strategy defaults:
-:mod:`mqteach.strategies`.
+A ``TimeLimit`` anywhere in the chain (and the env's own ``max_episode_steps``) caps
+``max_steps``. Parameters and their defaults: :class:`mqteach.config.TrainConfig`.
+
+Interrupting: Ctrl-C (SIGINT, the notebook's stop button) during ``train`` ends it
+within about 0.1 s, keeping what was learned: the result then has
+``interrupted=True`` and only the episodes finished so far (``Q`` includes the steps
+of the episode under way). A second Ctrl-C interrupts at once (KeyboardInterrupt).
+Loops over ``train`` should check ``result.interrupted`` and stop.
 """
 
 from __future__ import annotations
 
-import numbers
+import contextlib
+import signal
+import threading
 from dataclasses import dataclass
 
 import numpy as np
 
 from . import dp
-from ._checks import _show, check_positive_int, check_probability
-from .dp import DEFAULT_GAMMA
+from .config import (
+    DEFAULT_ALPHA,
+    DEFAULT_EPISODES,
+    DEFAULT_MAX_STEPS,
+    DEFAULT_WEIGHTS,
+    FIELDS,
+    TrainConfig,
+)
 from .gridworld import GridWorld
 from .momdp import MOMDP
+from .sof import normalise_weights
+from .splitmix import key_from
 from .strategies import make_strategy
-from .td import _check_alpha, td_update
 
-DEFAULT_WEIGHTS = (0.5, 0.5)
-DEFAULT_ALPHA = 0.5
-DEFAULT_EPISODES = 1000
-DEFAULT_MAX_STEPS = 1000  # = mqteach.env.DEFAULT_MAX_STEPS (kept here: no gymnasium import)
+__all__ = ["DEFAULT_ALPHA", "DEFAULT_EPISODES", "DEFAULT_MAX_STEPS", "DEFAULT_WEIGHTS"]
+__all__ += ["TrainConfig", "TrainResult", "train"]
+LEGACY_ORDER = ("weights", "strategy", "episodes", "alpha", "gamma", "seed", "max_steps")
+LEGACY_ORDER += ("q_init",)
 
 
 @dataclass(frozen=True, eq=False)
@@ -53,9 +65,14 @@ class TrainResult:
         collisions: (episodes,) collisions per episode.
         exploration: (episodes,) the epsilon or tau of each episode (NaN for rules
             without a parameter).
-        strategy: the strategy's name; ``weights`` (m,) normalised; ``alpha``,
-            ``gamma``, ``max_steps`` as used.
+        strategy: the strategy's name; ``weights`` (m,) normalised; ``alpha`` (a number
+            or a schedule), ``gamma``, ``max_steps`` as used.
         mdp: the model trained on (fast path), or None (a generic Gymnasium env).
+        visits: (S,) how often each state was visited over all training, the start of
+            every episode included (``visits.sum() == episodes + steps.sum()``), when
+            ``train(..., record_visits=True)``; else None.
+        interrupted: True when Ctrl-C ended training early; the arrays then hold the
+            episodes finished by then.
     """
 
     Q: np.ndarray
@@ -65,10 +82,12 @@ class TrainResult:
     exploration: np.ndarray
     strategy: str
     weights: np.ndarray
-    alpha: float
+    alpha: object
     gamma: float
     max_steps: int
     mdp: MOMDP | None = None
+    visits: np.ndarray | None = None
+    interrupted: bool = False
 
     @property
     def episodes(self) -> int:
@@ -89,190 +108,173 @@ class TrainResult:
         (the near-tie mask of :func:`mqteach.dp.greedy`, as ``Solution.optimal_actions``)."""
         return dp.greedy(self.values)[1]
 
+    def __repr__(self) -> str:
+        n = min(200, self.episodes)
+        tail = f"{self.steps[-n:].mean():.1f}" if n else "nan"
+        flag = ", interrupted" if self.interrupted else ""
+        return (
+            f"TrainResult(strategy={self.strategy!r}, episodes={self.episodes}, "
+            f"states={self.Q.shape[0]}, last-{n} mean steps={tail}{flag})"
+        )
+
 
 def train(
-    env_or_mdp,
-    weights=DEFAULT_WEIGHTS,
-    strategy="softmax",
-    episodes: int = DEFAULT_EPISODES,
-    alpha: float = DEFAULT_ALPHA,
-    gamma: float = DEFAULT_GAMMA,
-    seed=0,
-    max_steps: int | None = None,
-    q_init: float = 0.0,
+    env_or_mdp, config=None, *legacy, record_visits=False, progress=False, **overrides
 ) -> TrainResult:
     """Learn vector Q-values with MQ-Learning (the paper's Algorithm 1).
+
+    ``train(model, weights=..., strategy=..., episodes=..., alpha=..., gamma=...,
+    seed=..., max_steps=..., q_init=...)``, or ``train(model, TrainConfig(...))``, or
+    both (keywords override the config's fields).
 
     Args:
         env_or_mdp: a GridWorld, MOMDP or DriftGridEnv (fast path), or a Gymnasium env
             with Discrete spaces and vector rewards (generic path).
-        weights: (m,) SOF weights, >= 0, normalised to sum 1.
-        strategy: ``"epsilon-greedy"``, ``"adaptive-epsilon"``, ``"softmax"``,
-            ``"roulette"``, ``"greedy"`` or a strategy object of :mod:`mqteach.strategies`.
-        episodes: how many episodes. alpha: learning rate in (0, 1]. gamma: discount.
-        seed: an int >= 0 (default 0, as in :func:`mqteach.experiment.run_experiment`),
-            or a ``np.random.Generator``. Any int gives a reproducible run: the same seed
-            gives the same result, to the last bit, compiled or not. ``None`` asks for
-            fresh OS entropy (a run that cannot be repeated).
-        max_steps: the step limit per episode (default 1000, or the env's own limit).
-        q_init: the initial value of every Q component (a finite number).
+        config: a :class:`~mqteach.config.TrainConfig` (default: all defaults). For old
+            code, positional arguments after the model are taken in the order weights,
+            strategy, episodes, alpha, gamma, seed, max_steps, q_init.
+        record_visits: also count state visits (:attr:`TrainResult.visits`).
+        progress: show a tqdm progress bar over episodes.
+        **overrides: fields of TrainConfig (see :data:`mqteach.config.FIELDS`).
 
     Raises:
-        ValueError: for a bad parameter (named in the message), and for the roulette rule as soon as a fitness SOF(Q(s, a)) is negative
-            (the paper's point: fitness-proportionate selection needs fitness >= 0).
+        TypeError / ValueError: for a bad parameter (named in the message); ValueError
+            for the roulette rule as soon as a fitness SOF(Q(s, a)) is negative (the
+            paper's point: fitness-proportionate selection needs fitness >= 0).
     """
-    strat = make_strategy(strategy)
-    episodes = check_positive_int("episodes", episodes)
-    alpha = _check_alpha(alpha)
-    gamma = check_probability("gamma", gamma)
-    if isinstance(q_init, bool) or not isinstance(q_init, numbers.Real):
-        raise TypeError(f"q_init must be a finite real number, got {_show(q_init)}")
-    if not np.isfinite(q_init):
-        raise ValueError(f"q_init must be finite (every Q component starts there), got {q_init!r}")
-    rng = _as_rng(seed)
-    mdp, env_limit = _model_of(env_or_mdp)
-    if max_steps is None:
-        max_steps = env_limit if env_limit is not None else DEFAULT_MAX_STEPS
-    max_steps = check_positive_int("max_steps", max_steps)
-    explore = np.ascontiguousarray(strat.schedule_values(episodes), dtype=float)
-    if mdp is None:
-        return _train_generic(
-            env_or_mdp, weights, strat, explore, alpha, gamma, rng, max_steps, float(q_init)
-        )
-    from . import _fastloop
-    from .sof import normalise_weights
+    cfg = _config(config, legacy, overrides)
+    strat = make_strategy(cfg.strategy)
+    rng = _as_rng(cfg.seed)
+    mdp, limit, env = _model_of(env_or_mdp)
+    max_steps = cfg.max_steps if cfg.max_steps is not None else (limit or DEFAULT_MAX_STEPS)
+    if limit is not None:
+        max_steps = min(max_steps, limit)
+    explore = np.ascontiguousarray(strat.schedule_values(cfg.episodes), dtype=float)
+    args = dict(cfg=cfg, strat=strat, explore=explore, max_steps=max_steps, rng=rng)
+    with _progress_bar(progress, cfg.episodes) as bar, _sigint_flag() as hit:
+        if mdp is None:
+            from .gymloop import train_env
 
-    w = np.ascontiguousarray(normalise_weights(weights, mdp.n_objectives))
-    out = mdp.outcomes
-    S, A, m = mdp.n_states, mdp.n_actions, mdp.n_objectives
-    Q = np.full((S, A, m), float(q_init))
-    steps = np.zeros(episodes, dtype=np.int64)
-    returns = np.zeros((episodes, m))
-    collisions = np.zeros(episodes, dtype=np.int64)
-    start_state = mdp.start if isinstance(mdp.start, int) else -1
-    start_cdf = np.cumsum(mdp.start_distribution)
-    start_cdf[-1] = 1.0
-    # The one draw from rng: the key of the loop's SplitMix64 stream.
-    key = np.array([rng.integers(0, 2**64, dtype=np.uint64)], dtype=np.uint64)
-    status = _fastloop.run(
-        out.next_state,
-        out.cumulative,
-        out.reward,
-        out.collision,
-        mdp.terminal,
-        start_state,
-        start_cdf,
-        w,
-        Q,
-        strat.kind,
-        explore,
-        max_steps,
-        alpha,
-        gamma,
-        key,
-        steps,
-        returns,
-        collisions,
+            return train_env(env, record_visits=record_visits, bar=bar, hit=hit, **args)
+        return _train_model(mdp, record_visits=record_visits, bar=bar, hit=hit, **args)
+
+
+def _train_model(mdp, cfg, strat, explore, max_steps, rng, record_visits, bar, hit):
+    """The fast path: the kernel over the model's outcome arrays."""
+    from . import kernel
+
+    w = normalise_weights(cfg.weights, mdp.n_objectives)
+    job = kernel.make_job(
+        mdp, w, strat.kind, explore, cfg.alpha, cfg.gamma, max_steps, cfg.q_init, record_visits
     )
+    key = key_from(rng)  # the one draw from rng: the key of the loop's SplitMix64 stream
+    status, _, stopped = kernel.run_job(job, key, progress=bar, stop=lambda: hit["hit"])
     if status >= 0:
         from .selection import roulette_probs
 
-        roulette_probs(Q[status], w)  # raises the explanatory ValueError
+        roulette_probs(job.Q[status], w)  # raises the explanatory ValueError
         raise AssertionError("the loop stopped on negative fitness that is not negative")
-    for arr in (Q, steps, returns, collisions, explore):
-        arr.setflags(write=False)
+    done = int(job.cursor[0])
+    return make_result(job.Q, job, done, explore, strat, w, cfg, max_steps, mdp, stopped)
+
+
+def make_result(Q, rec, done, explore, strat, w, cfg, max_steps, mdp, stopped) -> TrainResult:
+    """A read-only :class:`TrainResult` of the first ``done`` episodes of ``rec``'s arrays."""
+    arrays = [Q, rec.steps[:done], rec.returns[:done], rec.collisions[:done], explore[:done]]
+    visits = rec.visits if rec.visits.shape[0] else None
+    for arr in [*arrays, visits]:
+        if arr is not None:
+            arr.setflags(write=False)
     return TrainResult(
-        Q, steps, returns, collisions, explore, strat.name, w, alpha, gamma, max_steps, mdp
+        *arrays, strat.name, w, cfg.alpha, cfg.gamma, max_steps, mdp, visits, bool(stopped)
+    )
+
+
+def _config(config, legacy, overrides) -> TrainConfig:
+    if config is not None and not isinstance(config, TrainConfig):
+        legacy = (config, *legacy)  # train(model, weights, strategy, ...): the old order
+        config = None
+    if len(legacy) > len(LEGACY_ORDER):
+        raise TypeError(f"train takes at most {len(LEGACY_ORDER)} positional parameters")
+    for name, value in zip(LEGACY_ORDER, legacy, strict=False):
+        if name in overrides:
+            raise TypeError(f"train got two values for {name!r}")
+        overrides[name] = value
+    unknown = sorted(set(overrides) - set(FIELDS))
+    if unknown:
+        raise TypeError(
+            f"train got unknown parameter(s) {', '.join(map(repr, unknown))}; the training "
+            f"parameters are {', '.join(FIELDS)} (plus record_visits, progress)"
+        )
+    return (
+        (config or TrainConfig()).replace(**overrides) if overrides else (config or TrainConfig())
     )
 
 
 def _as_rng(seed) -> np.random.Generator:
-    if isinstance(seed, np.random.Generator):
-        return seed
-    if seed is None or (isinstance(seed, numbers.Integral) and not isinstance(seed, bool)):
-        if seed is not None and seed < 0:
-            raise ValueError(f"seed must be an integer >= 0, a Generator or None, got {seed!r}")
-        return np.random.default_rng(seed)
-    raise TypeError(f"seed must be an integer >= 0, a numpy Generator or None, got {_show(seed)}")
+    return seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
 
 
-def _model_of(obj) -> tuple[MOMDP | None, int | None]:
-    """The MOMDP behind obj (and the env's step limit), or (None, limit) for generic envs."""
+def _model_of(obj):
+    """``(mdp, step limit, env)``: the MOMDP behind obj for the fast path (mdp None for
+    the generic path), the step limit of its wrappers or env (or None), the env."""
     if isinstance(obj, GridWorld):
-        return obj.to_mdp(), None
+        return _grid_mdp(obj), None, None
     if isinstance(obj, MOMDP):
-        return obj, None
-    base = getattr(obj, "unwrapped", None)
-    if base is None or not hasattr(obj, "step") or not hasattr(obj, "reset"):
+        return obj, None, None
+    if getattr(obj, "unwrapped", None) is None or not all(
+        hasattr(obj, n) for n in ("step", "reset")
+    ):
         raise TypeError(
             "env_or_mdp must be a GridWorld, an MOMDP or a Gymnasium environment, "
             f"got {type(obj).__name__}"
         )
+    from .gymloop import unwrap
+
+    base, limit, others = unwrap(obj)
     from .env import DriftGridEnv
 
-    if isinstance(base, DriftGridEnv):
-        return base.mdp, base.max_episode_steps
-    return None, getattr(getattr(obj, "spec", None), "max_episode_steps", None)
+    if isinstance(base, DriftGridEnv) and not others:
+        return base.mdp, limit, obj
+    return None, limit, obj
 
 
-def _train_generic(env, weights, strat, explore, alpha, gamma, rng, max_steps, q_init):
-    """The slow path: Algorithm 1 over env.step, from the pure functions."""
-    from gymnasium import spaces
+def _grid_mdp(grid: GridWorld) -> MOMDP:
+    from . import momdp
 
-    from .sof import normalise_weights
-
-    obs_space, act_space = env.observation_space, env.action_space
-    if not isinstance(obs_space, spaces.Discrete) or not isinstance(act_space, spaces.Discrete):
-        raise TypeError(
-            "env must have Discrete observation and action spaces for tabular learning, got "
-            f"{type(obs_space).__name__} and {type(act_space).__name__}"
-        )
-    m = _reward_dim(env)
-    w = normalise_weights(weights, m)
-    S, A = int(obs_space.n), int(act_space.n)
-    s0, a0 = int(obs_space.start), int(act_space.start)
-    episodes = len(explore)
-    Q = np.full((S, A, m), q_init)
-    steps = np.zeros(episodes, dtype=np.int64)
-    returns = np.zeros((episodes, m))
-    collisions = np.zeros(episodes, dtype=np.int64)
-    for ep in range(episodes):
-        # The env is seeded once from rng; its own generator then runs on.
-        obs, _ = env.reset(seed=int(rng.integers(2**31)) if ep == 0 else None)
-        s = int(obs) - s0
-        t = 0
-        while t < max_steps:
-            t += 1
-            a = strat.select(Q[s], w, ep, rng)
-            obs, r, terminated, truncated, info = env.step(a + a0)
-            r = np.asarray(r, dtype=float).reshape(-1)
-            if r.shape != (m,):
-                raise ValueError(f"env reward must be a vector of length {m}, got {r.shape}")
-            s2 = int(obs) - s0
-            Q[s, a], _, _ = td_update(Q[s, a], r, Q[s2], w, alpha, gamma, bool(terminated), rng)
-            returns[ep] += r
-            collisions[ep] += bool(info.get("collision", False))
-            s = s2
-            if terminated or truncated:
-                break
-        steps[ep] = t
-    for arr in (Q, steps, returns, collisions, explore):
-        arr.setflags(write=False)
-    return TrainResult(
-        Q, steps, returns, collisions, explore, strat.name, w, alpha, gamma, max_steps
-    )
+    as_mdp = getattr(momdp, "as_mdp", None)  # the cached build, where the model has it
+    return as_mdp(grid) if as_mdp is not None else grid.to_mdp()
 
 
-def _reward_dim(env) -> int:
-    base = env.unwrapped
-    dim = getattr(base, "reward_dim", None) or getattr(env, "reward_dim", None)
-    if dim is None:
-        space = getattr(base, "reward_space", None)
-        if space is not None and getattr(space, "shape", None):
-            dim = space.shape[0]
-    if dim is None:
-        raise ValueError(
-            "env must declare its vector reward (reward_dim or reward_space, as MO-Gymnasium "
-            "environments do); a scalar-reward env has no objectives to weigh"
-        )
-    return int(dim)
+@contextlib.contextmanager
+def _progress_bar(show: bool, episodes: int):
+    """A callback ``bar(episodes_done)`` driving a tqdm bar, or None when not shown."""
+    if not show:
+        yield None
+        return
+    from tqdm.auto import tqdm
+
+    with tqdm(total=episodes, desc="MQ-Learning", unit="episode") as bar:
+        yield lambda done: bar.update(done - bar.n)
+
+
+@contextlib.contextmanager
+def _sigint_flag():
+    """While training, Ctrl-C sets ``flag["hit"]``, which the loop reads between chunks
+    (so Q is never left half-updated); a second Ctrl-C raises KeyboardInterrupt."""
+    flag = {"hit": False}
+
+    def handler(signum, frame):
+        if flag["hit"]:
+            raise KeyboardInterrupt
+        flag["hit"] = True
+
+    installed = threading.current_thread() is threading.main_thread()
+    if installed:
+        previous = signal.getsignal(signal.SIGINT)
+        signal.signal(signal.SIGINT, handler)
+    try:
+        yield flag
+    finally:
+        if installed:  # None: a handler set outside Python; Python's own is the fair guess
+            signal.signal(signal.SIGINT, previous or signal.default_int_handler)

@@ -1,6 +1,6 @@
-"""Schedules over episodes for the exploration parameter (epsilon or tau).
+"""Schedules: the exploration parameter (epsilon or tau) and the learning rate alpha.
 
-Episode numbers start at 0. Each schedule is a pure function of the episode,
+Episode numbers start at 0. Each episode schedule is a pure function of the episode,
 
     constant:     x_e = x0
     linear:       x_e = max(floor, x0 - (x0 - floor) e / (n - 1))   reaching floor at e = n - 1
@@ -12,6 +12,16 @@ and a small frozen class holding the parameters (what a strategy carries).
 One convention for "a decay over n episodes": ``LinearDecay(start, floor, episodes=n)``
 and ``ExponentialDecay.reaching(start, floor, n)`` both start at ``start`` in episode 0
 and sit exactly at ``floor`` from episode n - 1 on, the last episode of an n-episode run.
+
+The learning rate ``alpha`` of :func:`mqteach.learner.train` is a number, any of these
+episode schedules, or :class:`VisitCount`, a rule per (state, action) pair:
+
+    visit count:  alpha = max(floor, 1 / N(s, a)^p)    N(s, a) the updates of (s, a) so far
+
+With p = 1 each Q(s, a) is the running mean of its targets; p in (0.5, 1] meets the
+Robbins-Monro conditions (sum alpha = inf, sum alpha^2 < inf) under which tabular
+Q-learning converges (Watkins and Dayan 1992); a floor > 0 keeps tracking a changing
+target at the price of that guarantee.
 """
 
 from __future__ import annotations
@@ -132,16 +142,87 @@ class ExponentialDecay:
         return exponential_decay(np.arange(n), self.start, self.floor, self.rate)
 
 
+def visit_count_rate(n, power, floor):
+    """``max(floor, 1 / n**power)``: the step size of the n-th update (n >= 1) of a pair."""
+    return max(floor, 1.0 / n**power)
+
+
+def learning_rate(alphas, episode, N, s, a, power, floor):
+    """The alpha of this update of (s, a): ``alphas[episode]`` of an episode schedule, or,
+    when ``power`` > 0, the visit-count rule, counting this update in ``N[s, a]``."""
+    if power > 0.0:
+        N[s, a] += 1
+        return visit_count_rate(N[s, a], power, floor)
+    return alphas[episode]
+
+
+@dataclass(frozen=True)
+class VisitCount:
+    """alpha = max(floor, 1 / N(s, a)**power), N(s, a) counting the updates of (s, a)
+    including the current one (so the first update of a pair has alpha = 1)."""
+
+    power: float = 1.0
+    floor: float = 0.0
+
+    def __post_init__(self):
+        power = _check_value("power", self.power)
+        if not 0.0 < power <= 1.0:
+            raise ValueError(f"power must be in (0, 1] (alpha = 1 / N**power), got {power!r}")
+        floor = _check_value("floor", self.floor)
+        if floor > 1.0:
+            raise ValueError(f"floor must be in [0, 1] (a learning rate), got {floor!r}")
+        object.__setattr__(self, "power", power)
+        object.__setattr__(self, "floor", floor)
+
+    def rate(self, n):
+        """The step size of the n-th update of a pair (n >= 1; numbers or an array)."""
+        n = np.asarray(n, dtype=float)
+        if np.any(n < 1):
+            raise ValueError(f"n must count updates (>= 1), got {_show(n.tolist())}")
+        return np.maximum(self.floor, 1.0 / n**self.power)
+
+
 Schedule = Constant | LinearDecay | ExponentialDecay
+EPISODE_SCHEDULES = (Constant, LinearDecay, ExponentialDecay)
 
 
-def as_schedule(value) -> Schedule:
-    """A number becomes a :class:`Constant`; a schedule passes through."""
-    if isinstance(value, (Constant, LinearDecay, ExponentialDecay)):
+def as_schedule(value, name: str = "value") -> Schedule:
+    """A number becomes a :class:`Constant` (checked as ``name``); a schedule passes through."""
+    if isinstance(value, EPISODE_SCHEDULES):
         return value
     if isinstance(value, numbers.Real) and not isinstance(value, bool):
-        return Constant(value)
+        return Constant(_check_value(name, value))
     raise TypeError(
-        "a schedule must be a number, Constant, LinearDecay or ExponentialDecay, "
+        f"{name} must be a number or a schedule (Constant, LinearDecay, ExponentialDecay), "
         f"got {_show(value)}"
     )
+
+
+def as_alpha(alpha) -> Schedule | VisitCount:
+    """The learning rate as a schedule: a number in (0, 1] becomes a :class:`Constant`;
+    an episode schedule must stay in (0, 1]; :class:`VisitCount` passes through."""
+    if isinstance(alpha, VisitCount):
+        return alpha
+    if not isinstance(alpha, EPISODE_SCHEDULES) and not (
+        isinstance(alpha, numbers.Real) and not isinstance(alpha, bool)
+    ):
+        raise TypeError(
+            "alpha must be a number in (0, 1] or a schedule (Constant, LinearDecay, "
+            f"ExponentialDecay, VisitCount), got {_show(alpha)}"
+        )
+    sched = as_schedule(alpha, "alpha")
+    top = sched.value if isinstance(sched, Constant) else sched.start
+    if not (0.0 < sched.floor and top <= 1.0):
+        raise ValueError(f"alpha must stay in (0, 1] (0 would never learn), got {_show(alpha)}")
+    return sched
+
+
+def alpha_parts(alpha, episodes: int, n_states: int, n_actions: int):
+    """``(alphas, power, floor, N)`` as :func:`learning_rate` reads them: the (episodes,)
+    alpha of each episode and, for :class:`VisitCount`, its power, floor and a zero
+    (S, A) count table (else power 0 and an empty table)."""
+    alpha = as_alpha(alpha)
+    if isinstance(alpha, VisitCount):
+        N = np.zeros((n_states, n_actions), dtype=np.int64)
+        return np.zeros(episodes), alpha.power, alpha.floor, N
+    return alpha.values(episodes), 0.0, 0.0, np.zeros((0, 0), dtype=np.int64)

@@ -33,21 +33,38 @@ from ._checks import _show
 from .schedules import Constant, ExponentialDecay, Schedule, as_schedule
 from .selection import (
     epsilon_greedy,
+    epsilon_greedy_action,
     epsilon_greedy_probs,
     greedy,
+    greedy_action,
     greedy_probs,
     roulette,
+    roulette_action,
     roulette_probs,
     softmax,
+    softmax_action,
     softmax_probs,
 )
 
-# The codes the compiled loop (mqteach._fastloop) dispatches on.
+# The rule codes the learning loop dispatches on (a strategy's ``kind``).
 GREEDY, EPSILON_GREEDY, SOFTMAX, ROULETTE = 0, 1, 2, 3
 
 DEFAULT_EPSILON = 0.1
 DEFAULT_ADAPTIVE_EPSILON = ExponentialDecay(start=1.0, floor=0.001, rate=0.99)
 DEFAULT_TAU = ExponentialDecay(start=1.0, floor=0.005, rate=0.99)
+
+
+def select_action(v, kind, param, p, key):
+    """The behaviour policy's action from values ``v`` = SOF(Q(s, .)) (A,): the rule
+    ``kind`` with its parameter (epsilon or tau) this episode. Returns ``(a, key)``;
+    ``a`` is -1 when the roulette rule meets a negative fitness. ``p`` (A,) is scratch."""
+    if kind == EPSILON_GREEDY:
+        return epsilon_greedy_action(v, param, key)
+    if kind == SOFTMAX:
+        return softmax_action(v, param, p, key)
+    if kind == ROULETTE:
+        return roulette_action(v, p, key)
+    return greedy_action(v, key)
 
 
 @dataclass(frozen=True)
@@ -60,7 +77,8 @@ class EpsilonGreedy:
     parameter_name = "epsilon"
 
     def __post_init__(self):
-        object.__setattr__(self, "epsilon", as_schedule(self.epsilon))
+        _check_name(self.name)
+        object.__setattr__(self, "epsilon", as_schedule(self.epsilon, "epsilon"))
         top = max(self.epsilon.values(1)[0], getattr(self.epsilon, "start", 0.0))
         if top > 1.0:
             raise ValueError(f"epsilon must stay in [0, 1], got a schedule from {top!r}")
@@ -86,7 +104,8 @@ class Softmax:
     parameter_name = "tau"
 
     def __post_init__(self):
-        object.__setattr__(self, "tau", as_schedule(self.tau))
+        _check_name(self.name)
+        object.__setattr__(self, "tau", as_schedule(self.tau, "tau"))
         if self.tau.floor <= 0:
             raise ValueError(f"tau must stay > 0; the schedule's floor is {self.tau.floor!r}")
 
@@ -110,6 +129,9 @@ class Roulette:
     kind = ROULETTE
     parameter_name = "none"
 
+    def __post_init__(self):
+        _check_name(self.name)
+
     def schedule_values(self, episodes: int) -> np.ndarray:
         return np.full(episodes, np.nan)
 
@@ -127,6 +149,9 @@ class Greedy:
     name: str = "greedy"
     kind = GREEDY
     parameter_name = "none"
+
+    def __post_init__(self):
+        _check_name(self.name)
 
     def schedule_values(self, episodes: int) -> np.ndarray:
         return np.full(episodes, np.nan)
@@ -149,6 +174,11 @@ def make_strategy(strategy) -> Strategy:
     defaults) or an object (returned as is)."""
     if isinstance(strategy, (EpsilonGreedy, Softmax, Roulette, Greedy)):
         return strategy
+    if not isinstance(strategy, str):
+        raise TypeError(
+            f"strategy must be a name of {STRATEGY_NAMES} or a strategy object "
+            f"(EpsilonGreedy, Softmax, Roulette, Greedy), got {_show(strategy)}"
+        )
     if strategy == "epsilon-greedy":
         return EpsilonGreedy()
     if strategy == "adaptive-epsilon":
@@ -163,3 +193,29 @@ def make_strategy(strategy) -> Strategy:
         f"strategy must be one of {STRATEGY_NAMES} or a strategy object "
         f"(EpsilonGreedy, Softmax, Roulette, Greedy), got {_show(strategy)}"
     )
+
+
+def _check_name(name) -> None:
+    if not isinstance(name, str) or not name:
+        raise TypeError(
+            f"name must be a non-empty string (the strategy's label), got {_show(name)}"
+        )
+
+
+def _preset(parameter: str, schedule) -> dict:
+    """(start, per-episode decay rate, floor) of a default schedule, as the lab shows them."""
+    if isinstance(schedule, Constant):
+        start, rate, floor = schedule.value, 1.0, schedule.value
+    else:
+        start, rate, floor = schedule.start, schedule.rate, schedule.floor
+    return {parameter: start, f"{parameter}_decay": rate, f"{parameter}_floor": floor}
+
+
+# Each named strategy's exploration defaults, for controls that set them (the lab).
+PRESETS = {
+    "epsilon-greedy": _preset("epsilon", Constant(DEFAULT_EPSILON)),
+    "adaptive-epsilon": _preset("epsilon", DEFAULT_ADAPTIVE_EPSILON),
+    "softmax": _preset("tau", DEFAULT_TAU),
+    "roulette": {},
+    "greedy": {},
+}

@@ -45,12 +45,12 @@ def test_same_seed_same_curves_different_seeds_differ(wei_ni):
 
 @pytest.mark.parametrize("strategy", ["epsilon-greedy", "softmax", "greedy"])
 def test_compiled_and_plain_python_paths_are_identical(wei_ni, strategy, monkeypatch):
-    from mqteach import _fastloop
+    from mqteach import kernel
 
-    assert _fastloop.use_numba()
+    assert kernel.use_numba()
     fast = train(wei_ni, strategy=strategy, episodes=15, seed=3)
     monkeypatch.setenv("MQTEACH_NO_NUMBA", "1")
-    assert not _fastloop.use_numba()
+    assert not kernel.use_numba()
     slow = train(wei_ni, strategy=strategy, episodes=15, seed=3)
     np.testing.assert_array_equal(fast.steps, slow.steps)
     np.testing.assert_array_equal(fast.Q, slow.Q)
