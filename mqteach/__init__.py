@@ -11,12 +11,29 @@ from importlib import import_module
 
 from . import maps
 from .actions import ARROWS_8, MOVES_8, NAMES_8
+from .config import TrainConfig
 from .dp import DEFAULT_GAMMA, Solution, improper_states, policy_evaluation, value_iteration
 from .gridworld import GridWorld
 from .momdp import MOMDP, Outcomes
 from .pareto import ParetoFront, pareto_front
 from .paths import most_likely_path
 from .rewards import OBJECTIVES, safety_penalty
+
+# Below: the functions a student derives, the very lines the learner runs (Algorithm 1).
+# ``mqteach.sof`` is the function; its module's other names: ``from mqteach.sof import``.
+from .schedules import Constant, ExponentialDecay, LinearDecay, VisitCount
+from .selection import (
+    epsilon_greedy,
+    epsilon_greedy_probs,
+    greedy,
+    greedy_probs,
+    roulette,
+    roulette_probs,
+    softmax,
+    softmax_probs,
+)
+from .sof import sof
+from .td import td_update
 
 __version__ = "0.1.0"
 
@@ -25,13 +42,24 @@ _LAZY = {
     "from_toy_text": "mqteach.toy_text",
     "train": "mqteach.learner",
     "TrainResult": "mqteach.learner",
+    "Agent": "mqteach.agent",
     "run_experiment": "mqteach.experiment",
 }
 
 
 # Submodules with heavy imports (matplotlib, ipywidgets, gymnasium, numba, pymunk):
 # ``mqteach.plotting`` works without importing them at ``import mqteach``.
-_LAZY_MODULES = {"plotting", "widgets", "env", "toy_text", "learner", "experiment", "driftworld"}
+_LAZY_MODULES = {
+    "plotting",
+    "widgets",
+    "env",
+    "toy_text",
+    "learner",
+    "experiment",
+    "driftworld",
+    "kernel",
+    "agent",
+}
 
 
 def __getattr__(name):
@@ -64,5 +92,21 @@ __all__ = [
     "value_iteration",
     "train",
     "TrainResult",
+    "TrainConfig",
+    "Agent",
     "run_experiment",
+    "sof",
+    "td_update",
+    "greedy",
+    "epsilon_greedy",
+    "softmax",
+    "roulette",
+    "greedy_probs",
+    "epsilon_greedy_probs",
+    "softmax_probs",
+    "roulette_probs",
+    "Constant",
+    "LinearDecay",
+    "ExponentialDecay",
+    "VisitCount",
 ]

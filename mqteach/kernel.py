@@ -73,7 +73,9 @@ class Job(NamedTuple):
     steps: np.ndarray  # (episodes,) int64 steps of each finished episode
     returns: np.ndarray  # (episodes, m) undiscounted sum of vector rewards
     collisions: np.ndarray  # (episodes,) int64
-    cursor: np.ndarray  # (3,) int64: episode, state (-1 between episodes), steps so far
+    # (6,) int64: where the run stands (episode, state or -1 between episodes, steps so
+    # far in the episode) and its last step (state, action, outcome; -1 before any).
+    cursor: np.ndarray
 
 
 def make_job(mdp, weights, kind, explore, alpha, gamma, max_steps, q_init, record_visits):
@@ -110,7 +112,7 @@ def make_job(mdp, weights, kind, explore, alpha, gamma, max_steps, q_init, recor
         steps=np.zeros(episodes, dtype=np.int64),
         returns=np.zeros((episodes, m)),
         collisions=np.zeros(episodes, dtype=np.int64),
-        cursor=np.array([0, -1, 0], dtype=np.int64),
+        cursor=np.array([0, -1, 0, -1, -1, -1], dtype=np.int64),
     )
 
 
@@ -155,28 +157,31 @@ def step(job, s, episode, key):
     return a, k, s2, key
 
 
-def run(job, budget, key):
-    """Continue the run from ``job.cursor`` for at most ``budget`` steps.
+def run(job, last, budget, key):
+    """Continue the run from ``job.cursor`` up to episode ``last`` (exclusive), for at
+    most ``budget`` steps.
 
-    Finished episodes fill ``job.steps``, ``job.returns`` and ``job.collisions``; an
-    episode ends in a terminal state or after ``job.max_steps`` steps. Returns
-    ``(status, key)``: status -1, or the state where the roulette rule met a negative
-    fitness (the run stops there).
+    Finished episodes fill ``job.steps``, ``job.returns`` and ``job.collisions``; on
+    return ``job.cursor`` holds where the run stands and its last step (see :class:`Job`).
+    Returns ``(status, key)``: status -1, or the state where the roulette rule met a
+    negative fitness (the run stops there).
     """
     ep, s, t = job.cursor[0], job.cursor[1], job.cursor[2]
+    prev, a, k = -1, -1, -1
     n = 0
-    while ep < job.steps.shape[0] and n < budget:
+    status = -1
+    while ep < last and n < budget and status < 0:
         if s < 0:  # a new episode
             s, key = start_state(job, key)
             t = 0
             if job.visits.shape[0] > 0:
                 job.visits[s] += 1
         ended = False
-        while n < budget:
+        while n < budget and not ended:
             a, k, s2, key = step(job, s, ep, key)
             if a < 0:
-                job.cursor[0], job.cursor[1], job.cursor[2] = ep, s, t
-                return s, key
+                status = s
+                break
             t += 1
             n += 1
             for o in range(job.returns.shape[1]):
@@ -185,15 +190,14 @@ def run(job, budget, key):
                 job.collisions[ep] += 1
             if job.visits.shape[0] > 0:
                 job.visits[s2] += 1
-            s = s2
-            if job.terminal[s] or t >= job.max_steps:
-                ended = True
-                break
+            prev, s = s, s2
+            ended = job.terminal[s] or t >= job.max_steps
         if ended:
             job.steps[ep] = t
             ep, s, t = ep + 1, -1, 0
     job.cursor[0], job.cursor[1], job.cursor[2] = ep, s, t
-    return -1, key
+    job.cursor[3], job.cursor[4], job.cursor[5] = prev, a, k
+    return status, key
 
 
 # --------------------------------------------------------------- running it
@@ -266,21 +270,29 @@ def compiled():
     return dispatcher
 
 
-def run_job(job, key, progress=None, stop=None) -> tuple[int, np.uint64, bool]:
-    """Run ``job`` to its last episode in chunks of about :data:`CHUNK_SECONDS`.
+def loop():
+    """:func:`run` as it is called: compiled if :func:`use_numba`, else plain Python
+    (call it under :func:`mqteach.splitmix.wrapping`)."""
+    return compiled() if use_numba() else run
+
+
+def run_job(job, key, progress=None, stop=None, last=None) -> tuple[int, np.uint64, bool]:
+    """Run ``job`` up to episode ``last`` (default: its last) in chunks of about
+    :data:`CHUNK_SECONDS`.
 
     ``progress(episodes_done)`` is called after every chunk; ``stop()`` too, and a true
     answer ends the run early. Returns ``(status, key, stopped)`` with the status of
     :func:`run`.
     """
     fast = use_numba()
-    loop = compiled() if fast else run
+    fn = loop()
     budget = 1 << 18 if fast else 1 << 9
-    episodes = job.steps.shape[0]
+    episodes = job.steps.shape[0] if last is None else min(int(last), job.steps.shape[0])
     with wrapping():  # uncompiled (MQTEACH_NO_NUMBA or NUMBA_DISABLE_JIT): uint64 wraps
         while job.cursor[0] < episodes:
             t0 = time.perf_counter()
-            status, key = loop(job, budget, key)
+            status, key = fn(job, episodes, budget, key)
+            key = np.uint64(key)  # numba hands a uint64 back as a Python int
             elapsed = time.perf_counter() - t0
             if progress is not None:
                 progress(int(job.cursor[0]))

@@ -146,9 +146,7 @@ def train(
     strat = make_strategy(cfg.strategy)
     rng = _as_rng(cfg.seed)
     mdp, limit, env = _model_of(env_or_mdp)
-    max_steps = cfg.max_steps if cfg.max_steps is not None else (limit or DEFAULT_MAX_STEPS)
-    if limit is not None:
-        max_steps = min(max_steps, limit)
+    max_steps = _max_steps(cfg, limit)
     explore = np.ascontiguousarray(strat.schedule_values(cfg.episodes), dtype=float)
     args = dict(cfg=cfg, strat=strat, explore=explore, max_steps=max_steps, rng=rng)
     with _progress_bar(progress, cfg.episodes) as bar, _sigint_flag() as hit:
@@ -209,6 +207,13 @@ def _config(config, legacy, overrides) -> TrainConfig:
     return (
         (config or TrainConfig()).replace(**overrides) if overrides else (config or TrainConfig())
     )
+
+
+def _max_steps(cfg: TrainConfig, limit: int | None) -> int:
+    """The config's step limit (default: the env's, else DEFAULT_MAX_STEPS), never above
+    the env's own limit (its TimeLimit): what the environment would do anyway."""
+    steps = cfg.max_steps if cfg.max_steps is not None else (limit or DEFAULT_MAX_STEPS)
+    return min(steps, limit) if limit is not None else steps
 
 
 def _as_rng(seed) -> np.random.Generator:
