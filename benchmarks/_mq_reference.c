@@ -3,7 +3,8 @@
  * The same algorithm over the same arrays as mqteach.kernel (SOF table V kept in
  * step with Q, the same selection rules, the same SplitMix64 stream and draw order),
  * so that for the same key it plays the same episodes: benchmarks.learning checks
- * the step counts agree before it compares speeds. Compiled with `gcc -O2`.
+ * the step counts agree before it compares speeds. Compiled with `gcc -O2
+ * -ffp-contract=off` (no fused multiply-add: the rounding of numpy and numba).
  *
  * Usage: mq_reference DIR RUNS   (DIR holds the raw arrays benchmarks.learning wrote;
  * prints "seconds total_steps", writes DIR/steps.bin: (RUNS, episodes) int64).

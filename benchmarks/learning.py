@@ -1,19 +1,24 @@
-"""Speed of MQ-Learning against the naive reference, measured in the same run.
+"""Speed of MQ-Learning against a plain C loop and the naive reference, in the same run.
 
     .venv/bin/python -m benchmarks.learning
 
-Targets (issue 3): library >= 50x the naive reference in agent-steps/s; the paper's
-experiment (3 strategies x 10 runs x 1000 episodes) under 1 s warm and under 5 s
-cold (a fresh process, compilation included); one 1000-episode run under 50 ms warm.
+Targets: the compiled loop within 2.5x of a plain C loop over the same outcome arrays
+(issue 14; ``benchmarks/_mq_reference.c``, compiled here with the system's gcc or cc,
+skipped with a note where there is none; it plays the very same episodes, which is
+checked); library >= 50x the naive Python reference (issue 3); the paper's experiment
+(3 strategies x 10 runs x 1000 episodes) under 1 s warm and under 5 s cold (a fresh
+process, compilation included); one 1000-episode run under 50 ms warm.
 """
 
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -23,6 +28,8 @@ from mqteach.experiment import run_experiment
 from mqteach.learner import train
 from mqteach.strategies import make_strategy
 
+C_SOURCE = Path(__file__).with_name("_mq_reference.c")
+RUNS, EPISODES, W, ALPHA, GAMMA, MAX_STEPS = 10, 1000, (0.5, 0.5), 0.5, 0.95, 1000
 COLD = """
 import time
 t = time.perf_counter()
@@ -50,6 +57,58 @@ def _cold(cache_dir):
     return float(res.stdout.strip().splitlines()[-1]), time.perf_counter() - t
 
 
+def build_c_reference(workdir: Path) -> Path | None:
+    """Compile the C reference (-O2, no FMA contraction: the same rounding as numpy's)."""
+    cc = shutil.which("gcc") or shutil.which("cc")
+    if cc is None:
+        return None
+    exe = workdir / "mq_reference"
+    cmd = [cc, "-O2", "-ffp-contract=off", "-o", str(exe), str(C_SOURCE), "-lm"]
+    subprocess.run(cmd, check=True, capture_output=True)
+    return exe
+
+
+def write_arrays(workdir: Path, mdp, strat, seeds) -> None:
+    """The model, the run's parameters and each run's key, as the C reference reads them."""
+    out = mdp.outcomes
+    header = [mdp.n_states, mdp.n_actions, out.next_state.shape[2], mdp.n_objectives]
+    header += [EPISODES, strat.kind, MAX_STEPS, mdp.start]
+    np.array(header, np.int64).tofile(workdir / "header.bin")
+    np.array([ALPHA, GAMMA]).tofile(workdir / "params.bin")
+    np.ascontiguousarray(out.next_state, np.int64).tofile(workdir / "next_state.bin")
+    np.ascontiguousarray(out.cumulative).tofile(workdir / "cumulative.bin")
+    np.ascontiguousarray(out.reward).tofile(workdir / "reward.bin")
+    mdp.terminal.astype(np.uint8).tofile(workdir / "terminal.bin")
+    np.array(W, float).tofile(workdir / "weights.bin")
+    strat.schedule_values(EPISODES).tofile(workdir / "explore.bin")
+    # train(seed=s) draws its SplitMix64 key as the first 64-bit integer of default_rng(s)
+    keys = [np.random.default_rng(s).integers(0, 2**64, dtype=np.uint64) for s in seeds]
+    np.array(keys, np.uint64).tofile(workdir / "keys.bin")
+
+
+def c_vs_library(mdp, name: str, exe: Path | None, workdir: Path, repeat: int = 5):
+    """Best steps/s of the C loop and of ``train`` over the same RUNS runs, interleaved."""
+    strat, seeds = make_strategy(name), list(range(RUNS))
+    runs = lambda: [  # noqa: E731
+        train(mdp, W, strat, EPISODES, ALPHA, GAMMA, seed=s, max_steps=MAX_STEPS) for s in seeds
+    ]
+    lib_steps = np.array([r.steps for r in runs()])
+    c_rate, same = None, None
+    if exe is not None:
+        write_arrays(workdir, mdp, strat, seeds)
+    t_lib = t_c = float("inf")
+    for _ in range(repeat):
+        t_lib = min(t_lib, _best(runs, 1)[0])
+        if exe is not None:
+            res = subprocess.run([exe, workdir, str(RUNS)], capture_output=True, text=True)
+            t_c = min(t_c, float(res.stdout.split()[0]))
+    if exe is not None:
+        c_steps = np.fromfile(workdir / "steps.bin", np.int64).reshape(RUNS, EPISODES)
+        same = bool(np.array_equal(c_steps, lib_steps))
+        c_rate = c_steps.sum() / t_c
+    return lib_steps.sum() / t_lib, c_rate, same
+
+
 def main() -> int:
     """Print the measurements; return 0 if every target is met, else 1."""
     # Floating-point trouble in the measured code is an error here, and only here.
@@ -59,18 +118,33 @@ def main() -> int:
 
 def _measure() -> int:
     mdp = maps.wei_ni_2019().to_mdp()
-    w, alpha, gamma = (0.5, 0.5), 0.5, 0.95
     train(mdp, strategy="softmax", episodes=2, seed=0)  # compile (or load) once
-    print("agent-steps per second (wei_ni_2019, 1000 episodes; naive: 100 episodes)")
     ok = True
+    with tempfile.TemporaryDirectory() as tmp:
+        exe = build_c_reference(Path(tmp))
+        print(f"agent-steps per second (wei_ni_2019, {RUNS} runs x {EPISODES} episodes)")
+        if exe is None:
+            print("  no C compiler (gcc or cc) found: the C reference is skipped")
+        for name in ("epsilon-greedy", "softmax"):
+            lib_rate, c_rate, same = c_vs_library(mdp, name, exe, Path(tmp))
+            line = f"  {name:15s} library {lib_rate / 1e6:6.2f} M/s"
+            if c_rate is not None:
+                ratio = c_rate / lib_rate
+                ok &= ratio <= 2.5 and same
+                line += (
+                    f", C (gcc -O2) {c_rate / 1e6:6.2f} M/s: C is {ratio:4.2f}x the library "
+                    f"(target <= 2.5x); same episodes as C: {'yes' if same else 'NO'}"
+                )
+            print(line)
+    print("against the naive Python reference (1000 episodes; naive: 100)")
     for name in ("epsilon-greedy", "softmax"):
         strat = make_strategy(name)
-        t_lib, r = _best(lambda s=strat: train(mdp, w, s, 1000, alpha, gamma, seed=1), 5)
+        t_lib, r = _best(lambda s=strat: train(mdp, W, s, 1000, ALPHA, GAMMA, seed=1), 5)
         lib_rate = r.steps.sum() / t_lib
         params = strat.schedule_values(100).tolist()
         kind = "softmax" if name == "softmax" else "epsilon"
         t_naive, (_, steps) = _best(
-            lambda p=params, k=kind: naive_mq_learning(mdp, w, k, p, alpha, gamma, 1000, 1), 1
+            lambda p=params, k=kind: naive_mq_learning(mdp, W, k, p, ALPHA, GAMMA, 1000, 1), 1
         )
         naive_rate = sum(steps) / t_naive
         ratio = lib_rate / naive_rate

@@ -30,6 +30,7 @@ from __future__ import annotations
 import hashlib
 import importlib.util
 import os
+import sys
 import time
 from functools import lru_cache
 from pathlib import Path
@@ -37,8 +38,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import schedules, selection, sof, splitmix, strategies, td
+from . import schedules, selection, splitmix, strategies, td
 from .schedules import learning_rate
+from .sof import sof, sof_of
 from .splitmix import uniform, wrapping
 from .strategies import select_action
 from .td import update_table
@@ -105,7 +107,7 @@ def make_job(mdp, weights, kind, explore, alpha, gamma, max_steps, q_init, recor
         gamma=float(gamma),
         max_steps=int(max_steps),
         Q=Q,
-        V=np.ascontiguousarray(sof.sof(Q, w)),
+        V=np.ascontiguousarray(sof(Q, w)),
         N=N,
         visits=np.zeros(S if record_visits else 0, dtype=np.int64),
         p=np.empty(A),
@@ -204,7 +206,7 @@ def run(job, last, budget, key):
 CHUNK_SECONDS = 0.1  # control returns to Python about this often (Ctrl-C, progress)
 _JITABLE = (
     splitmix.uniform,
-    sof.sof_of,
+    sof_of,
     selection.greedy_action,
     selection.epsilon_greedy_action,
     selection.wheel,
@@ -233,9 +235,8 @@ def use_numba() -> bool:
 def source_digest() -> bytes:
     """A hash of every module whose functions are compiled into the loop."""
     h = hashlib.sha256()
-    for mod in (splitmix, sof, selection, strategies, schedules, td):
-        h.update(Path(mod.__file__).read_bytes())
-    h.update(Path(__file__).read_bytes())
+    for name in sorted({fn.__module__ for fn in _JITABLE}):
+        h.update(Path(sys.modules[name].__file__).read_bytes())
     return h.digest()
 
 

@@ -29,12 +29,15 @@ from __future__ import annotations
 
 import math
 import numbers
+import sys
 
 import numpy as np
 
 from ._checks import _show, check_probability
 from .sof import sof
 from .splitmix import key_from, uniform, wrapping
+
+LARGEST = sys.float_info.max
 
 
 # ------------------------------------------------------------- the rules (run)
@@ -112,21 +115,19 @@ def softmax_action(v, tau, p, key):
 def roulette_weights(v, p):
     """Fill ``p`` with the fitness ``v`` and return its sum, or -1.0 if any v < 0.
 
-    Should the sum overflow (values near 1e308), the shares are ``v / max v`` instead:
-    the same proportions, a finite total.
+    Where the plain sum could overflow (values near 1e308), the shares are ``v / max v``
+    instead: the same proportions, a finite total.
     """
-    total, top = 0.0, 0.0
+    top = 0.0
     for a in range(len(v)):
         if v[a] < 0.0:
             return -1.0
-        p[a] = v[a]
-        total += p[a]
         top = max(top, v[a])
-    if total == math.inf:
-        total = 0.0
-        for a in range(len(v)):
-            p[a] = v[a] / top
-            total += p[a]
+    scale = top if top > LARGEST / len(v) else 1.0  # v / 1.0 is v, to the last bit
+    total = 0.0
+    for a in range(len(v)):
+        p[a] = v[a] / scale
+        total += p[a]
     return total
 
 

@@ -281,3 +281,42 @@ def test_compiled_selection_follows_the_pure_rules(strategy, probs, r_a, q_init)
     freq = np.array([(tail == c).mean() for c in codes])
     p = probs(res.Q[0])
     assert np.all(np.abs(freq - p) <= 5 * np.sqrt(p * (1 - p) / len(tail)))
+
+
+class PathOnly(gym.Wrapper):
+    """A reward wrapper (as MO-Gymnasium's): keeps the path objective, zeroes safety."""
+
+    def step(self, action):
+        obs, r, terminated, truncated, info = self.env.step(action)
+        return obs, np.array([r[0], 0.0], np.float32), terminated, truncated, info
+
+
+def test_wrappers_are_honoured(wei_ni):
+    from gymnasium.wrappers import OrderEnforcing, TimeLimit
+
+    from mqteach.env import DriftGridEnv
+
+    # a reward wrapper: the generic path, which sees the wrapped reward
+    r = train(PathOnly(DriftGridEnv(wei_ni)), strategy="softmax", episodes=30, seed=0)
+    assert r.mdp is None and np.all(r.Q[..., 1] == 0.0) and np.any(r.Q[..., 0] < 0)
+    plain = train(DriftGridEnv(wei_ni), strategy="softmax", episodes=30, seed=0)
+    assert plain.mdp is wei_ni and np.any(plain.Q[..., 1] < 0)
+    # TimeLimit read as max_steps, on either path; the smallest limit wins
+    short = train(TimeLimit(PathOnly(DriftGridEnv(wei_ni)), 25), episodes=10, seed=0)
+    assert short.mdp is None and short.max_steps == 25 and short.steps.max() <= 25
+    gym_made = OrderEnforcing(TimeLimit(DriftGridEnv(wei_ni, max_episode_steps=40), 30))
+    fast = train(gym_made, episodes=10, seed=0, max_steps=500)
+    assert fast.mdp is wei_ni and fast.max_steps == 30 and fast.steps.max() == 30
+    chain = train(TimeLimit(Chain(), 3), strategy="epsilon-greedy", episodes=20, seed=0)
+    assert chain.max_steps == 3 and chain.steps.max() <= 3
+
+
+def test_generic_path_takes_schedules_visits_and_a_config():
+    from mqteach.config import TrainConfig
+    from mqteach.schedules import VisitCount
+
+    cfg = TrainConfig(strategy="epsilon-greedy", episodes=100, alpha=VisitCount(), seed=1)
+    r = train(Chain(), cfg, record_visits=True)
+    assert r.visits.sum() == r.episodes + r.steps.sum() and r.visits[4] == 100
+    np.testing.assert_array_equal(r.policy[:4], 1)
+    assert r.alpha == VisitCount()

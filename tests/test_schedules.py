@@ -69,3 +69,44 @@ def test_a_decay_needs_two_episodes():
 def test_bad_parameters(make, match):
     with pytest.raises((ValueError, TypeError), match=match):
         make()
+
+
+# ------------------------------------------------------------ properties (hypothesis)
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from mqteach.schedules import VisitCount, as_alpha  # noqa: E402
+
+START_FLOOR = st.tuples(st.floats(1e-6, 10), st.floats(0, 1)).map(lambda t: (t[0], t[0] * t[1]))
+
+
+@settings(max_examples=80, deadline=None)
+@given(sf=START_FLOOR, rate=st.floats(1e-3, 0.999), n=st.integers(2, 300), k=st.integers(1, 300))
+def test_episode_schedules_stay_between_floor_and_start(sf, rate, n, k):
+    start, floor = sf
+    for sched in (LinearDecay(start, floor, n), ExponentialDecay(start, floor, rate)):
+        v = sched.values(max(n, k))
+        assert v[0] == start and np.all(v >= floor) and np.all(v <= start)
+        assert np.all(np.diff(v) <= 0)
+        np.testing.assert_array_equal(sched.values(k), v[:k])  # prefix-stable
+
+
+@settings(max_examples=80, deadline=None)
+@given(power=st.floats(1e-3, 1), floor=st.floats(0, 1), n=st.integers(1, 10**6))
+def test_visit_count_rates_fall_from_one_to_the_floor(power, floor, n):
+    rule = VisitCount(power, floor)
+    rates = rule.rate(np.array([1, n, n + 1]))
+    assert rates[0] == 1.0 and np.all(rates >= floor) and np.all(rates <= 1.0)
+    assert rates[1] >= rates[2]
+
+
+@settings(max_examples=50, deadline=None)
+@given(alpha=st.floats(0, 1, exclude_min=True))
+def test_a_number_alpha_is_a_constant(alpha):
+    assert as_alpha(alpha) == Constant(alpha)
+
+
+def test_visit_count_is_not_an_exploration_schedule():
+    with pytest.raises(TypeError, match="epsilon"):
+        as_schedule(VisitCount(), "epsilon")
+    assert as_alpha(VisitCount(0.6)) == VisitCount(0.6, 0.0)
