@@ -9,7 +9,7 @@ to the last bit. Stepping an agent through n episodes leaves exactly the Q-value
     agent = Agent(grid, strategy="epsilon-greedy", episodes=100, seed=0)
     tr = agent.step()            # one action and one vector TD update: a Transition
     agent.run(10)                # ten more episodes at compiled speed
-    agent.epsilon = 0.3          # change exploration from the current episode on
+    agent.parameter = 0.3        # epsilon from the current episode on (a live slider)
     agent.result()               # a TrainResult of the episodes finished so far
 """
 
@@ -138,7 +138,8 @@ class Agent:
         self._advance(last, budget=None)
 
     def result(self):
-        """A :class:`~mqteach.learner.TrainResult` of the episodes finished so far (copies)."""
+        """A :class:`~mqteach.learner.TrainResult` of the episodes finished so far (copies;
+        ``interrupted`` is True while the run is not finished)."""
         from types import SimpleNamespace
 
         from .learner import make_result

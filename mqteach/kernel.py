@@ -247,7 +247,7 @@ def compiled():
     Compiled without numba's reference counting (``_nrt=False``): the loop allocates
     nothing, and the increments and decrements numba would otherwise wrap around every
     row view and record it passes (``job.V[s]``, ``step(job, ...)``) cost four fifths
-    of its time (measured: 1.2 against 8 M steps/s, C 9 M/s). The bits are the same.
+    of its time (measured in one run: 1.2 against 8.1 M steps/s, C at 8.7). Same bits.
     """
     import numba
     from numba.extending import register_jitable

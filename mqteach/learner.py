@@ -15,7 +15,12 @@ the vector TD update of :mod:`mqteach.td` to all m objectives. It accepts
   what is learned). It calls the same selection rule and TD update as the kernel.
 
 A ``TimeLimit`` anywhere in the chain (and the env's own ``max_episode_steps``) caps
-``max_steps``. Parameters and their defaults: :class:`mqteach.config.TrainConfig`.
+``max_steps``. Parameters and their defaults: :class:`mqteach.config.TrainConfig`;
+``alpha`` may be a number or a schedule of :mod:`mqteach.schedules`, among them the
+per-(state, action) rule ``schedules.VisitCount()`` (alpha = 1 / N(s, a)). Options
+beside the config: ``record_visits=True`` (state-visit counts, ``TrainResult.visits``)
+and ``progress=True`` (a tqdm bar over episodes). One step at a time, the same loop:
+:class:`mqteach.agent.Agent`.
 
 Interrupting: Ctrl-C (SIGINT, the notebook's stop button) during ``train`` ends it
 within about 0.1 s, keeping what was learned: the result then has
