@@ -78,6 +78,8 @@ class TrainResult:
             ``train(..., record_visits=True)``; else None.
         interrupted: True when Ctrl-C ended training early; the arrays then hold the
             episodes finished by then.
+        config: the :class:`~mqteach.config.TrainConfig` of the run (``train(model,
+            result.config)`` repeats a seeded run).
     """
 
     Q: np.ndarray
@@ -93,6 +95,7 @@ class TrainResult:
     mdp: MOMDP | None = None
     visits: np.ndarray | None = None
     interrupted: bool = False
+    config: TrainConfig | None = None
 
     @property
     def episodes(self) -> int:
@@ -189,7 +192,7 @@ def make_result(Q, rec, done, explore, strat, w, cfg, max_steps, mdp, stopped) -
         if arr is not None:
             arr.setflags(write=False)
     return TrainResult(
-        *arrays, strat.name, w, cfg.alpha, cfg.gamma, max_steps, mdp, visits, bool(stopped)
+        *arrays, strat.name, w, cfg.alpha, cfg.gamma, max_steps, mdp, visits, bool(stopped), cfg
     )
 
 

@@ -69,7 +69,8 @@ def test_config_keywords_and_positionals_give_one_run(grid):
     for r in (b, c, d):
         np.testing.assert_array_equal(a.Q, r.Q)
         np.testing.assert_array_equal(a.steps, r.steps)
-    assert a.alpha == 0.4 and a.episodes == 40
+    assert a.alpha == 0.4 and a.episodes == 40 and a.config == TrainConfig(**kw)
+    np.testing.assert_array_equal(train(grid, a.config).Q, a.Q)  # the record repeats the run
     with pytest.raises(TypeError, match="two values for 'weights'"):
         train(grid, (0.5, 0.5), weights=(0.5, 0.5))
     with pytest.raises(TypeError, match="unknown parameter.*'epsilon'"):
