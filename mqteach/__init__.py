@@ -7,6 +7,7 @@ the Gymnasium environment and the toy-text bridge load on first use.
 
 from __future__ import annotations
 
+import sys
 from importlib import import_module
 
 from . import maps
@@ -57,9 +58,18 @@ _LAZY_MODULES = {
     "learner",
     "experiment",
     "driftworld",
+    "baselines",
+    "validation",
     "kernel",
     "agent",
 }
+
+if "gymnasium" in sys.modules:
+    # Gymnasium >= 1.0 reads no plugin entry points: register gym.make's id here when
+    # Gymnasium is already loaded (it costs nothing then; see mqteach.registration).
+    from .registration import register_envs
+
+    register_envs()
 
 
 def __getattr__(name):
