@@ -20,10 +20,10 @@ from typing import NamedTuple
 import numpy as np
 
 from . import kernel
-from ._checks import check_positive_int, check_probability
 from .selection import check_tau
 from .splitmix import key_from, wrapping
 from .strategies import make_strategy
+from .validation import check_positive_int, check_probability
 
 
 class Transition(NamedTuple):

@@ -25,10 +25,11 @@ from typing import Any
 
 import numpy as np
 
-from ._checks import _show, check_positive_int, check_probability
 from .dp import DEFAULT_GAMMA
 from .schedules import as_alpha
 from .strategies import STRATEGY_NAMES, make_strategy
+from .validation import check_positive_int, check_probability, check_real, short_repr
+from .validation import check_seed as check_seed_int
 
 DEFAULT_WEIGHTS = (0.5, 0.5)  # (path, safety): the paper's equal trade-off
 DEFAULT_STRATEGY = "softmax"
@@ -131,7 +132,7 @@ class TrainConfig:
         put("gamma", check_probability("gamma", self.gamma))
         if self.max_steps is not None:
             put("max_steps", check_positive_int("max_steps", self.max_steps))
-        put("q_init", check_finite("q_init", self.q_init))
+        put("q_init", check_real("q_init", self.q_init))
         check_seed(self.seed)
 
     def replace(self, **changes) -> TrainConfig:
@@ -183,41 +184,26 @@ def check_weights_values(weights) -> tuple:
     """Weights as a tuple of floats: real numbers (not bools or strings), finite, >= 0,
     not all zero. Their count is checked against the model by ``train``."""
     if isinstance(weights, (str, bytes)) or not np.iterable(weights):
-        raise TypeError(f"weights must be a sequence of real numbers, got {_show(weights)}")
+        raise TypeError(f"weights must be a sequence of real numbers, got {short_repr(weights)}")
     values = list(weights)
     if not values or any(
         isinstance(x, (bool, np.bool_)) or not isinstance(x, numbers.Real) for x in values
     ):
         raise TypeError(
             f"weights must be a non-empty sequence of real numbers >= 0 (not bools or "
-            f"strings), got {_show(weights)}"
+            f"strings), got {short_repr(weights)}"
         )
     values = tuple(float(x) for x in values)
     if not all(math.isfinite(x) and x >= 0 for x in values) or not any(values):
         raise ValueError(
             f"weights must be finite, >= 0 and not all zero (they are normalised), "
-            f"got {_show(weights)}"
+            f"got {short_repr(weights)}"
         )
     return values
 
 
-def check_finite(name: str, value) -> float:
-    """A finite real number (not a bool or a string)."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise TypeError(f"{name} must be a finite real number, got {_show(value)}")
-    if not math.isfinite(value):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    return float(value)
-
-
 def check_seed(seed):
-    """An int >= 0, a numpy Generator, or None."""
+    """An int >= 0, a numpy Generator, or None (fresh entropy)."""
     if seed is None or isinstance(seed, np.random.Generator):
         return seed
-    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral):
-        raise TypeError(
-            f"seed must be an integer >= 0, a numpy Generator or None, got {_show(seed)}"
-        )
-    if seed < 0:
-        raise ValueError(f"seed must be an integer >= 0, a Generator or None, got {seed!r}")
-    return int(seed)
+    return check_seed_int("seed", seed)

@@ -250,16 +250,18 @@ def compiled():
     of its time (measured in one run: 1.2 against 8.1 M steps/s, C at 8.7). Same bits.
     """
     import numba
-    from numba.extending import register_jitable
-
-    for fn in _JITABLE:
-        register_jitable(fn)
     from numba.core.options import DefaultOptions
+    from numba.extending import register_jitable
 
     # nogil: a training run in a thread (a widget's) leaves the interpreter free.
     options = {"cache": True, "nogil": True}
     if hasattr(DefaultOptions, "_nrt"):  # pragma: no branch - else merely slower
         options["_nrt"] = False
+    # The helpers are called only from compiled code: no Python wrappers to build.
+    helper = {"no_cpython_wrapper": True, "no_cfunc_wrapper": True}
+    helper.update({k: v for k, v in options.items() if k == "_nrt"})
+    for fn in _JITABLE:
+        register_jitable(**helper)(fn)
     dispatcher = numba.njit(**options)(run)
     # numba's cache checks only this file; the loop also compiles in the functions of
     # the modules above, so their sources stamp the cache too (an edit recompiles).

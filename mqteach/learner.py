@@ -48,7 +48,7 @@ from .config import (
     TrainConfig,
 )
 from .gridworld import GridWorld
-from .momdp import MOMDP
+from .momdp import MOMDP, as_mdp
 from .sof import normalise_weights
 from .splitmix import key_from
 from .strategies import make_strategy
@@ -231,10 +231,8 @@ def _as_rng(seed) -> np.random.Generator:
 def _model_of(obj):
     """``(mdp, step limit, env)``: the MOMDP behind obj for the fast path (mdp None for
     the generic path), the step limit of its wrappers or env (or None), the env."""
-    if isinstance(obj, GridWorld):
-        return _grid_mdp(obj), None, None
-    if isinstance(obj, MOMDP):
-        return obj, None, None
+    if isinstance(obj, (GridWorld, MOMDP)):
+        return as_mdp(obj), None, None
     if getattr(obj, "unwrapped", None) is None or not all(
         hasattr(obj, n) for n in ("step", "reset")
     ):
@@ -250,13 +248,6 @@ def _model_of(obj):
     if isinstance(base, DriftGridEnv) and not others:
         return base.mdp, limit, obj
     return None, limit, obj
-
-
-def _grid_mdp(grid: GridWorld) -> MOMDP:
-    from . import momdp
-
-    as_mdp = getattr(momdp, "as_mdp", None)  # the cached build, where the model has it
-    return as_mdp(grid) if as_mdp is not None else grid.to_mdp()
 
 
 @contextlib.contextmanager

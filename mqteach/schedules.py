@@ -26,22 +26,12 @@ target at the price of that guarantee.
 
 from __future__ import annotations
 
-import math
 import numbers
 from dataclasses import dataclass
 
 import numpy as np
 
-from ._checks import _show, check_positive_int
-
-
-def _check_value(name: str, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise TypeError(f"{name} must be a real number >= 0, got {_show(value)}")
-    value = float(value)
-    if not (math.isfinite(value) and value >= 0):
-        raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
-    return value
+from .validation import check_nonnegative, check_positive_int, short_repr
 
 
 def linear_decay(episode, start: float, floor: float, episodes: int):
@@ -69,7 +59,7 @@ class Constant:
     value: float
 
     def __post_init__(self):
-        object.__setattr__(self, "value", _check_value("value", self.value))
+        object.__setattr__(self, "value", check_nonnegative("value", self.value))
 
     def values(self, episodes: int) -> np.ndarray:
         return np.full(check_positive_int("episodes", episodes), self.value)
@@ -89,8 +79,8 @@ class LinearDecay:
     episodes: int
 
     def __post_init__(self):
-        object.__setattr__(self, "start", _check_value("start", self.start))
-        object.__setattr__(self, "floor", _check_value("floor", self.floor))
+        object.__setattr__(self, "start", check_nonnegative("start", self.start))
+        object.__setattr__(self, "floor", check_nonnegative("floor", self.floor))
         object.__setattr__(
             self, "episodes", check_positive_int("episodes", self.episodes, minimum=2)
         )
@@ -111,9 +101,9 @@ class ExponentialDecay:
     rate: float
 
     def __post_init__(self):
-        object.__setattr__(self, "start", _check_value("start", self.start))
-        object.__setattr__(self, "floor", _check_value("floor", self.floor))
-        rate = _check_value("rate", self.rate)
+        object.__setattr__(self, "start", check_nonnegative("start", self.start))
+        object.__setattr__(self, "floor", check_nonnegative("floor", self.floor))
+        rate = check_nonnegative("rate", self.rate)
         if not 0.0 < rate < 1.0:
             raise ValueError(f"rate must be in (0, 1) for a decay, got {rate!r}")
         object.__setattr__(self, "rate", rate)
@@ -129,7 +119,7 @@ class ExponentialDecay:
         if needed so that ``start * rate ** (episodes - 1)`` is not above ``floor``.
         """
         episodes = check_positive_int("episodes", episodes, minimum=2)
-        start, floor = _check_value("start", start), _check_value("floor", floor)
+        start, floor = check_nonnegative("start", start), check_nonnegative("floor", floor)
         if not 0 < floor < start:
             raise ValueError(f"floor must be in (0, start) = (0, {start}), got {floor!r}")
         rate = (floor / start) ** (1.0 / (episodes - 1))
@@ -165,10 +155,10 @@ class VisitCount:
     floor: float = 0.0
 
     def __post_init__(self):
-        power = _check_value("power", self.power)
+        power = check_nonnegative("power", self.power)
         if not 0.0 < power <= 1.0:
             raise ValueError(f"power must be in (0, 1] (alpha = 1 / N**power), got {power!r}")
-        floor = _check_value("floor", self.floor)
+        floor = check_nonnegative("floor", self.floor)
         if floor > 1.0:
             raise ValueError(f"floor must be in [0, 1] (a learning rate), got {floor!r}")
         object.__setattr__(self, "power", power)
@@ -178,7 +168,7 @@ class VisitCount:
         """The step size of the n-th update of a pair (n >= 1; numbers or an array)."""
         n = np.asarray(n, dtype=float)
         if np.any(n < 1):
-            raise ValueError(f"n must count updates (>= 1), got {_show(n.tolist())}")
+            raise ValueError(f"n must count updates (>= 1), got {short_repr(n.tolist())}")
         return np.maximum(self.floor, 1.0 / n**self.power)
 
 
@@ -191,10 +181,10 @@ def as_schedule(value, name: str = "value") -> Schedule:
     if isinstance(value, EPISODE_SCHEDULES):
         return value
     if isinstance(value, numbers.Real) and not isinstance(value, bool):
-        return Constant(_check_value(name, value))
+        return Constant(check_nonnegative(name, value))
     raise TypeError(
         f"{name} must be a number or a schedule (Constant, LinearDecay, ExponentialDecay), "
-        f"got {_show(value)}"
+        f"got {short_repr(value)}"
     )
 
 
@@ -208,12 +198,14 @@ def as_alpha(alpha) -> Schedule | VisitCount:
     ):
         raise TypeError(
             "alpha must be a number in (0, 1] or a schedule (Constant, LinearDecay, "
-            f"ExponentialDecay, VisitCount), got {_show(alpha)}"
+            f"ExponentialDecay, VisitCount), got {short_repr(alpha)}"
         )
     sched = as_schedule(alpha, "alpha")
     top = sched.value if isinstance(sched, Constant) else sched.start
     if not (0.0 < sched.floor and top <= 1.0):
-        raise ValueError(f"alpha must stay in (0, 1] (0 would never learn), got {_show(alpha)}")
+        raise ValueError(
+            f"alpha must stay in (0, 1] (0 would never learn), got {short_repr(alpha)}"
+        )
     return sched
 
 

@@ -33,9 +33,9 @@ import sys
 
 import numpy as np
 
-from ._checks import _show, check_probability
 from .sof import sof
 from .splitmix import key_from, uniform, wrapping
+from .validation import check_probability, check_real, short_repr
 
 LARGEST = sys.float_info.max
 
@@ -153,26 +153,21 @@ def _values(q, weights) -> np.ndarray:
             f"q must be one state's Q-values of shape (A, m) with A >= 1, got shape {q.shape}"
         )
     if not np.all(np.isfinite(q)):
-        raise ValueError(f"q must be finite (no NaN or inf Q-values), got {_show(q.tolist())}")
+        raise ValueError(f"q must be finite (no NaN or inf Q-values), got {short_repr(q.tolist())}")
     return np.ascontiguousarray(sof(q, weights))
 
 
 def _key(rng) -> np.uint64:
     if not isinstance(rng, np.random.Generator):
         raise TypeError(
-            f"rng must be a numpy Generator (np.random.default_rng(seed)), got {_show(rng)}"
+            f"rng must be a numpy Generator (np.random.default_rng(seed)), got {short_repr(rng)}"
         )
     return key_from(rng)
 
 
 def check_tau(tau) -> float:
     """A softmax temperature: a finite number > 0."""
-    if isinstance(tau, bool) or not isinstance(tau, numbers.Real):
-        raise TypeError(f"tau must be a real number > 0, got {_show(tau)}")
-    tau = float(tau)
-    if not (np.isfinite(tau) and tau > 0):
-        raise ValueError(f"tau must be a finite number > 0 (the temperature), got {tau!r}")
-    return tau
+    return check_real("tau", tau, 0.0, low_open=True)
 
 
 def greedy(q, weights, rng: np.random.Generator) -> int:
@@ -233,7 +228,7 @@ def roulette_wheel(probs, u: float) -> int:
     ):
         raise ValueError(f"probs must be a probability vector (>= 0, summing to 1), got {probs}")
     if isinstance(u, bool) or not isinstance(u, numbers.Real):
-        raise TypeError(f"u must be a real number in [0, 1), got {_show(u)}")
+        raise TypeError(f"u must be a real number in [0, 1), got {short_repr(u)}")
     if not 0.0 <= u < 1.0:
         raise ValueError(f"u must be in [0, 1), got {u!r}")
     return int(wheel(probs, float(probs.sum()), float(u)))

@@ -18,7 +18,7 @@ import numbers
 
 import numpy as np
 
-from ._checks import _show, check_weights
+from .validation import check_weights, short_repr
 
 
 def sof_of(q, w):
@@ -34,18 +34,8 @@ def sof_of(q, w):
 
 
 def normalise_weights(weights, n_objectives: int) -> np.ndarray:
-    """The weights as an (m,) float array summing to 1 (validated: >= 0, not all 0).
-
-    Booleans and strings are refused (TypeError): ``(True, False)`` is not a weighting.
-    """
-    if isinstance(weights, (str, bytes)) or any(
-        isinstance(x, (bool, np.bool_, str, bytes)) or not isinstance(x, numbers.Real)
-        for x in np.ravel(np.asarray(weights, dtype=object))
-    ):
-        raise TypeError(
-            f"weights must be {n_objectives} real numbers >= 0 (one per objective), "
-            f"got {_show(weights)}"
-        )
+    """The weights as an (m,) float array summing to 1 (validated: >= 0, not all 0;
+    bools and strings refused)."""
     return check_weights(weights, n_objectives)
 
 
@@ -70,7 +60,7 @@ def eev(q_state, weights, action: int) -> float:
         raise ValueError(f"q_state must be one state's (A, m) Q-values, got shape {q_state.shape}")
     A = q_state.shape[0]
     if isinstance(action, bool) or not isinstance(action, numbers.Integral):
-        raise TypeError(f"action must be an integer in [0, {A}), got {_show(action)}")
+        raise TypeError(f"action must be an integer in [0, {A}), got {short_repr(action)}")
     if not 0 <= int(action) < A:
         raise ValueError(f"action must be in [0, {A}), got {action!r}")
     return float(sof(q_state[int(action)], weights))

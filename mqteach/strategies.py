@@ -29,7 +29,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._checks import _show
 from .schedules import Constant, ExponentialDecay, Schedule, as_schedule
 from .selection import (
     epsilon_greedy,
@@ -45,6 +44,7 @@ from .selection import (
     softmax_action,
     softmax_probs,
 )
+from .validation import short_repr
 
 # The rule codes the learning loop dispatches on (a strategy's ``kind``).
 GREEDY, EPSILON_GREEDY, SOFTMAX, ROULETTE = 0, 1, 2, 3
@@ -177,7 +177,7 @@ def make_strategy(strategy) -> Strategy:
     if not isinstance(strategy, str):
         raise TypeError(
             f"strategy must be a name of {STRATEGY_NAMES} or a strategy object "
-            f"(EpsilonGreedy, Softmax, Roulette, Greedy), got {_show(strategy)}"
+            f"(EpsilonGreedy, Softmax, Roulette, Greedy), got {short_repr(strategy)}"
         )
     if strategy == "epsilon-greedy":
         return EpsilonGreedy()
@@ -191,14 +191,14 @@ def make_strategy(strategy) -> Strategy:
         return Greedy()
     raise ValueError(
         f"strategy must be one of {STRATEGY_NAMES} or a strategy object "
-        f"(EpsilonGreedy, Softmax, Roulette, Greedy), got {_show(strategy)}"
+        f"(EpsilonGreedy, Softmax, Roulette, Greedy), got {short_repr(strategy)}"
     )
 
 
 def _check_name(name) -> None:
     if not isinstance(name, str) or not name:
         raise TypeError(
-            f"name must be a non-empty string (the strategy's label), got {_show(name)}"
+            f"name must be a non-empty string (the strategy's label), got {short_repr(name)}"
         )
 
 

@@ -20,10 +20,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._checks import _show, check_probability
 from .selection import greedy_action
 from .sof import normalise_weights, sof, sof_of
 from .splitmix import key_from, wrapping
+from .validation import check_probability, short_repr
 
 
 def target(r, q_next_star, gamma, terminal):
@@ -141,9 +141,9 @@ def _finite(name: str, x) -> np.ndarray:
     try:
         arr = np.asarray(x, dtype=float)
     except (TypeError, ValueError):
-        raise TypeError(f"{name} must be an array of numbers, got {_show(x)}") from None
+        raise TypeError(f"{name} must be an array of numbers, got {short_repr(x)}") from None
     if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite (no NaN or inf), got {_show(arr.tolist())}")
+        raise ValueError(f"{name} must be finite (no NaN or inf), got {short_repr(arr.tolist())}")
     return arr
 
 
@@ -152,7 +152,7 @@ def _key(rng) -> np.uint64:
         raise TypeError(
             "rng must be a numpy Generator (np.random.default_rng(seed)) whenever s' is not "
             "terminal: it breaks ties between equally good a*; pass the same one to every "
-            f"call, got {_show(rng)}"
+            f"call, got {short_repr(rng)}"
         )
     return key_from(rng)
 
