@@ -320,3 +320,26 @@ def test_generic_path_takes_schedules_visits_and_a_config():
     assert r.visits.sum() == r.episodes + r.steps.sum() and r.visits[4] == 100
     np.testing.assert_array_equal(r.policy[:4], 1)
     assert r.alpha == VisitCount()
+
+
+class Interrupting(Chain):
+    """The chain, whose 50th step presses Ctrl-C (SIGINT to this process)."""
+
+    def step(self, a):
+        import os
+        import signal
+
+        self.n = getattr(self, "n", 0) + 1
+        if self.n == 50:
+            os.kill(os.getpid(), signal.SIGINT)
+        return super().step(a)
+
+
+def test_ctrl_c_on_the_generic_path_keeps_the_finished_episodes():
+    import signal
+
+    before = signal.getsignal(signal.SIGINT)
+    r = train(Interrupting(), strategy="epsilon-greedy", episodes=10_000, seed=0)
+    assert r.interrupted and 0 < r.episodes < 10_000 and "interrupted" in repr(r)
+    assert r.steps.sum() < 50 and r.returns.shape == (r.episodes, 2)
+    assert signal.getsignal(signal.SIGINT) is before  # the handler is restored
