@@ -120,7 +120,6 @@ class TrainConfig:
     )
 
     def __post_init__(self):
-
         def put(name, value):  # a frozen dataclass sets its own fields this way
             object.__setattr__(self, name, value)
 
@@ -133,7 +132,7 @@ class TrainConfig:
         if self.max_steps is not None:
             put("max_steps", check_positive_int("max_steps", self.max_steps))
         put("q_init", check_real("q_init", self.q_init))
-        check_seed(self.seed)
+        put("seed", check_seed(self.seed))
 
     def replace(self, **changes) -> TrainConfig:
         """A copy with ``changes`` (names of :data:`FIELDS`), validated."""

@@ -91,8 +91,8 @@ def train_env(env, cfg, strat, explore, max_steps, rng, record_visits, bar, hit)
                     roulette_probs(Q[s], w)  # raises the explanatory ValueError
                 obs, r, terminated, truncated, info = env.step(a + a0)
                 r = np.asarray(r, dtype=float).reshape(-1)
-                if r.shape != (m,):
-                    raise ValueError(f"env reward must be a vector of length {m}, got {r.shape}")
+                if r.shape != (m,) or not np.all(np.isfinite(r)):
+                    raise ValueError(f"env reward must be a finite vector of length {m}, got {r}")
                 s2 = int(obs) - s0
                 alpha = learning_rate(alphas, ep, N, s, a, power, floor)
                 _, key = update_table(Q, V, w, s, a, r, s2, bool(terminated), alpha, cfg.gamma, key)
