@@ -22,6 +22,7 @@ import numpy as np
 from . import reach
 from ._checks import _show, check_positive_int
 from .claims import NEARLY_EVERY_CELL, SETTLE_TOL, Claim
+from .config import FieldInfo
 from .dp import DEFAULT_GAMMA, Solution, value_iteration
 from .gridworld import GridWorld
 from .learner import DEFAULT_ALPHA, DEFAULT_EPISODES, DEFAULT_WEIGHTS, TrainResult, train
@@ -45,7 +46,14 @@ from .summary import (
     summarise_strategy,
 )
 
-DEFAULT_RUNS = 10
+DEFAULT_RUNS = 10  # the paper's runs per strategy
+RUNS = FieldInfo(
+    "runs",
+    DEFAULT_RUNS,
+    "runs per strategy, each with its own seed (run_seeds)",
+    low=1,
+    ui=(1, DEFAULT_RUNS, 1),
+)
 
 
 def run_seeds(seed: int, runs: int) -> tuple[int, ...]:

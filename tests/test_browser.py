@@ -368,16 +368,19 @@ def check_exploration_lab(page, where: str) -> None:
         m = page.evaluate("() => window.__mq")
         times.append((m["tImg"] - m["t0"]) / 1000)
         assert wait_number(page, LAB, expected, 6e-3) == pytest.approx(expected, abs=6e-3)
-    # A slider: alpha one step up (0.50 -> 0.51), seed 3 kept.
+    # A slider: alpha one step up (its step: mqteach.config.FIELDS), seed 3 kept.
+    from mqteach.config import DEFAULT_ALPHA, FIELDS
+
+    up = round(DEFAULT_ALPHA + FIELDS["alpha"].ui[2], 10)
     alpha = page.locator(f"{LAB} .widget-slider").filter(has_text="alpha")
-    expected = lab_mean_steps(3, alpha=0.51)
+    expected = lab_mean_steps(3, alpha=up)
     watch(page, LAB)
     alpha.locator(".noUi-handle").focus()
     page.keyboard.press("ArrowRight")
     page.wait_for_function("() => window.__mq.tImg !== null")
     m = page.evaluate("() => window.__mq")
     times.append((m["tImg"] - m["t0"]) / 1000)
-    assert float(alpha.locator(".widget-readout").inner_text()) == pytest.approx(0.51)
+    assert float(alpha.locator(".widget-readout").inner_text()) == pytest.approx(up)
     assert wait_number(page, LAB, expected, 6e-3) == pytest.approx(expected, abs=6e-3)
     LATENCIES[f"{where}: retrain 1000 episodes -> redrawn plot"] = times
 

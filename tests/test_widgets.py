@@ -20,7 +20,7 @@ from mqteach.experiment import policy_agreement  # noqa: E402
 from mqteach.learner import train  # noqa: E402
 from mqteach.widgets import ExplorationLab, MapEditor, WeightsExplorer  # noqa: E402
 from mqteach.widgets._common import Debouncer, find  # noqa: E402
-from mqteach.widgets.lab import make_lab_strategy  # noqa: E402
+from mqteach.widgets.lab import CONTROLS, make_lab_strategy  # noqa: E402
 from mqteach.widgets.map_editor import kind_of  # noqa: E402
 
 # A small map with a choice between a short risky route and a long safe one.
@@ -396,11 +396,47 @@ def test_lab_shows_the_experiments_summary_and_the_claims(lab):
     np.testing.assert_array_equal(lab.path, runs[0].path)
 
 
+def test_lab_sliders_show_the_configs_ranges_and_defaults():
+    from mqteach.config import EXPLORATION, FIELDS
+    from mqteach.experiment import DEFAULT_RUNS
+
+    sources = {
+        "epsilon": EXPLORATION["epsilon"], "epsilon_decay": EXPLORATION["decay"],
+        "tau": EXPLORATION["tau"], "tau_decay": EXPLORATION["decay"],
+        "alpha": FIELDS["alpha"], "gamma": FIELDS["gamma"], "episodes": FIELDS["episodes"],
+    }  # fmt: skip
+    assert set(CONTROLS) == {*sources, "runs"}
+    for name, info in sources.items():
+        cls, options = CONTROLS[name]
+        assert options["value"] == info.default, name
+        assert (options["min"], options["max"], options["step"]) == info.ui, name
+        assert (cls == "FloatLogSlider") == info.log, name
+    assert CONTROLS["alpha"][1]["value"] == mqteach.config.DEFAULT_ALPHA == 0.5
+    assert CONTROLS["gamma"][1]["value"] == mqteach.DEFAULT_GAMMA == 0.95
+    assert CONTROLS["episodes"] == ("IntSlider", dict(value=1000, min=50, max=5000, step=50))
+    assert CONTROLS["runs"][1]["value"] == CONTROLS["runs"][1]["max"] == DEFAULT_RUNS == 10
+
+
+def test_lab_presets_are_the_strategies_defaults(small):
+    from mqteach.strategies import PRESETS, STRATEGY_NAMES, make_strategy
+
+    lab = ExplorationLab(grid=small, episodes=50, strategy="greedy", debounce=0)
+    assert lab.strategy.options == STRATEGY_NAMES
+    for name in ("epsilon-greedy", "adaptive-epsilon", "softmax"):
+        lab.strategy.value = name
+        shown = {k: getattr(lab, k).value for k in PRESETS[name] if k in CONTROLS}
+        assert shown == {k: v for k, v in PRESETS[name].items() if not k.endswith("_floor")}
+        # The lab's strategy with the preset is the library's default strategy.
+        expected = make_strategy(name).schedule_values(2000)
+        np.testing.assert_array_equal(lab.settings()["strategy"].schedule_values(2000), expected)
+        np.testing.assert_array_equal(lab.results[0].exploration, expected[:50])
+
+
 @pytest.mark.parametrize(
     "kwargs, match",
     [
-        ({"episodes": 0}, "episodes must be an integer in \\[50, 3000\\], got 0"),
-        ({"episodes": 5000}, "episodes"),
+        ({"episodes": 0}, "episodes must be an integer in \\[50, 5000\\], got 0"),
+        ({"episodes": 5001}, "episodes"),
         ({"episodes": 100.0}, "episodes"),
         ({"runs": 0}, "runs must be an integer in \\[1, 10\\]"),
         ({"seed": -1}, "seed"),

@@ -18,6 +18,8 @@ import time
 
 import numpy as np
 
+from ..config import DEFAULT_WEIGHTS
+
 
 def grid_or_default(grid):
     """The widget's grid: ``grid`` (a GridWorld) or, if None, the default map."""
@@ -89,6 +91,10 @@ class LiveWidget:
 def shown(name: str, doc: str | None = None) -> property:
     """A read-only attribute that returns ``self.<name>`` after any pending update."""
     return property(lambda self: self._read(name), doc=doc)
+
+
+# The weight sliders' start: the safety share of mqteach.config.DEFAULT_WEIGHTS.
+DEFAULT_SAFETY_WEIGHT = DEFAULT_WEIGHTS[1] / sum(DEFAULT_WEIGHTS)
 
 
 class SafetyWeight:

@@ -12,48 +12,75 @@ claims about the chosen strategy (:mod:`mqteach.claims`) are judged on them.
 
 from __future__ import annotations
 
+import math
 import numbers
 
 import numpy as np
 
 from .._checks import _show
 from ..claims import evaluate_claims
-from ..dp import DEFAULT_GAMMA, value_iteration
+from ..config import (
+    DEFAULT_EPISODES,
+    DEFAULT_SEED,
+    DEFAULT_STRATEGY,
+    DEFAULT_WEIGHTS,
+    EXPLORATION,
+    FIELDS,
+)
+from ..dp import value_iteration
+from ..experiment import RUNS
 from ..gridworld import GridWorld
-from ..learner import DEFAULT_ALPHA, DEFAULT_EPISODES, DEFAULT_WEIGHTS
 from ..measures import expected_steps
 from ..momdp import as_mdp
 from ..paths import most_likely_path
+from ..strategies import PRESETS, STRATEGY_NAMES
 from ..summary import summarise_run, summarise_strategy
 from ._common import Debouncer, LiveWidget, grid_or_default, message_html, number_html, shown
 from ._lab_drawing import LabDrawing
 
-LAB_STRATEGIES = ("epsilon-greedy", "adaptive-epsilon", "softmax", "roulette", "greedy")
-# (epsilon, epsilon decay, tau, tau decay) set when a strategy is chosen: the
-# defaults of mqteach.strategies (a decay of 1 means a fixed parameter).
-PRESETS = {
-    "epsilon-greedy": {"epsilon": 0.1, "epsilon_decay": 1.0},
-    "adaptive-epsilon": {"epsilon": 1.0, "epsilon_decay": 0.99},
-    "softmax": {"tau": 1.0, "tau_decay": 0.99},
-    "roulette": {},
-    "greedy": {},
-}
-EPSILON_FLOOR = 0.001  # the floors of mqteach.strategies' default schedules
-TAU_FLOOR = 0.005
-TAU_MIN = 1e-3
+LAB_STRATEGIES = STRATEGY_NAMES
 LAST = 100  # the readout's "last episodes" window
-# Every slider in one place: its ipywidgets class and its range and default.
-CONTROLS = {
-    "epsilon": ("FloatSlider", dict(value=0.1, min=0.0, max=1.0, step=0.01)),
-    "epsilon_decay": ("FloatSlider", dict(value=1.0, min=0.9, max=1.0, step=0.001)),
-    "tau": ("FloatLogSlider", dict(value=1.0, base=10, min=np.log10(TAU_MIN), max=1.0, step=0.1)),
-    "tau_decay": ("FloatSlider", dict(value=0.99, min=0.9, max=1.0, step=0.001)),
-    "alpha": ("FloatSlider", dict(value=DEFAULT_ALPHA, min=0.01, max=1.0, step=0.01)),
-    "gamma": ("FloatSlider", dict(value=DEFAULT_GAMMA, min=0.5, max=0.99, step=0.01)),
-    "episodes": ("IntSlider", dict(value=DEFAULT_EPISODES, min=50, max=3000, step=50)),
-    "runs": ("IntSlider", dict(value=1, min=1, max=10)),
+# Every slider and the parameter whose range and default it shows (mqteach.config,
+# mqteach.experiment.RUNS): the numbers live there, not here.
+SOURCES = {
+    "epsilon": EXPLORATION["epsilon"],
+    "epsilon_decay": EXPLORATION["decay"],
+    "tau": EXPLORATION["tau"],
+    "tau_decay": EXPLORATION["decay"],
+    "alpha": FIELDS["alpha"],
+    "gamma": FIELDS["gamma"],
+    "episodes": FIELDS["episodes"],
+    "runs": RUNS,
 }
-READOUT_FORMATS = {"epsilon_decay": ".3f", "tau": ".3g", "tau_decay": ".3f"}
+
+
+def _slider(info) -> tuple[str, dict]:
+    """The ipywidgets class and options of a slider showing the parameter ``info``
+    (its readout shows as many decimals as its step has)."""
+    low, high, step = info.ui
+    options = dict(value=info.default, min=low, max=high, step=step)
+    if info.log:  # min and max are powers of ten
+        return "FloatLogSlider", {**options, "base": 10, "readout_format": ".3g"}
+    if all(isinstance(x, int) for x in (info.default, low, high, step)):
+        return "IntSlider", options
+    decimals = max(0, -math.floor(math.log10(step) + 1e-9))
+    return "FloatSlider", {**options, "readout_format": f".{decimals}f"}
+
+
+# Every slider in one place: its ipywidgets class and its range and default.
+CONTROLS = {name: _slider(info) for name, info in SOURCES.items()}
+# What choosing a strategy sets: its defaults (mqteach.strategies.PRESETS) that a
+# slider shows. The floor a decaying parameter stops at has no slider: it is the
+# floor of the default schedule that decays that parameter.
+LAB_PRESETS = {
+    name: {k: v for k, v in preset.items() if k in CONTROLS} for name, preset in PRESETS.items()
+}
+FLOORS = {
+    k: v
+    for preset in PRESETS.values()
+    for k, v in preset.items()
+    if k.endswith("_floor") and preset[k.replace("_floor", "_decay")] < 1.0
+}
 
 
 def make_lab_strategy(
@@ -61,7 +88,9 @@ def make_lab_strategy(
 ):
     """The strategy object for the lab's controls: a decay rate of 1 keeps the
     parameter fixed, a rate below 1 multiplies it by the rate every episode down
-    to the default floor (or to the start value, when that is lower)."""
+    to the floor of :data:`FLOORS` (or to the start value, when that is lower).
+    With a strategy's preset values (:data:`LAB_PRESETS`) this is that strategy's
+    default (:func:`mqteach.strategies.make_strategy`)."""
     from ..schedules import Constant, ExponentialDecay
     from ..strategies import EpsilonGreedy, Softmax, make_strategy
 
@@ -71,9 +100,9 @@ def make_lab_strategy(
         return ExponentialDecay(start=start, floor=min(floor, start), rate=rate)
 
     if name in ("epsilon-greedy", "adaptive-epsilon"):
-        return EpsilonGreedy(schedule(epsilon, epsilon_decay, EPSILON_FLOOR), name=name)
+        return EpsilonGreedy(schedule(epsilon, epsilon_decay, FLOORS["epsilon_floor"]), name=name)
     if name == "softmax":
-        return Softmax(schedule(tau, tau_decay, TAU_FLOOR))
+        return Softmax(schedule(tau, tau_decay, FLOORS["tau_floor"]))
     return make_strategy(name)
 
 
@@ -94,7 +123,9 @@ class ExplorationLab(LabDrawing, LiveWidget):
         strategy: the initial strategy (one of :data:`LAB_STRATEGIES`).
         episodes, runs, seed: the initial training budget and seed (within the sliders'
             ranges, :data:`CONTROLS`); run i uses the i-th seed spawned from ``seed``,
-            as in :func:`mqteach.experiment.run_experiment`.
+            as in :func:`mqteach.experiment.run_experiment`. One run by default (the
+            experiment's default is :data:`mqteach.experiment.DEFAULT_RUNS`): a retrain
+            then follows a slider without a wait; more runs draw a band.
         debounce: seconds of quiet before retraining.
 
     Attributes (each waits for a pending retrain): :attr:`results` (one
@@ -112,10 +143,10 @@ class ExplorationLab(LabDrawing, LiveWidget):
         self,
         grid: GridWorld | None = None,
         weights=DEFAULT_WEIGHTS,
-        strategy: str = "softmax",
+        strategy: str = DEFAULT_STRATEGY,
         episodes: int = DEFAULT_EPISODES,
         runs: int = 1,
-        seed: int = 0,
+        seed: int = DEFAULT_SEED,
         debounce: float = 0.05,
         dpi: int = 80,
     ):
@@ -142,12 +173,11 @@ class ExplorationLab(LabDrawing, LiveWidget):
             slider = getattr(widgets, cls)(
                 description=name.replace("_", " "), continuous_update=False, style=style,
                 layout=widgets.Layout(width="360px"), **options,
-                **({"readout_format": READOUT_FORMATS[name]} if name in READOUT_FORMATS else {}),
             )  # fmt: skip
             setattr(self, name, slider)
         self.episodes.value, self.runs.value = episodes, runs
         self.seed = widgets.BoundedIntText(
-            value=int(seed), min=0, max=2**31 - 1, description="seed", style=style
+            value=int(seed), min=FIELDS["seed"].low, max=2**31 - 1, description="seed", style=style
         )
         self.retrain_button = widgets.Button(description="retrain", icon="refresh")
         self._make_readouts()
@@ -215,7 +245,7 @@ class ExplorationLab(LabDrawing, LiveWidget):
     def _apply_preset(self, name: str) -> None:
         self._holding = True
         try:
-            for key, value in PRESETS[name].items():
+            for key, value in LAB_PRESETS[name].items():
                 getattr(self, key).value = value
         finally:
             self._holding = False

@@ -20,6 +20,7 @@ from ..gridworld import GridWorld
 from ..momdp import as_mdp
 from ..paths import most_likely_path
 from ._common import (
+    DEFAULT_SAFETY_WEIGHT,
     Debouncer,
     LiveWidget,
     SafetyWeight,
@@ -67,7 +68,7 @@ class MapEditor(SafetyWeight, LiveWidget):
     def __init__(
         self,
         grid: GridWorld | None = None,
-        safety_weight: float = 0.5,
+        safety_weight: float = DEFAULT_SAFETY_WEIGHT,
         gamma: float = DEFAULT_GAMMA,
         levels: int = 3,
         cell_px: int = 24,

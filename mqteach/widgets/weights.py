@@ -19,6 +19,7 @@ from ..pareto import pareto_front
 from ..paths import most_likely_path
 from ..rewards import OBJECTIVES
 from ._common import (
+    DEFAULT_SAFETY_WEIGHT,
     Debouncer,
     FigureImage,
     LiveWidget,
@@ -55,7 +56,7 @@ class WeightsExplorer(SafetyWeight, LiveWidget):
     def __init__(
         self,
         grid: GridWorld | None = None,
-        safety_weight: float = 0.5,
+        safety_weight: float = DEFAULT_SAFETY_WEIGHT,
         gamma: float = DEFAULT_GAMMA,
         step: float = 0.01,
         debounce: float = 0.02,
