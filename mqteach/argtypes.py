@@ -6,6 +6,10 @@ argument is a usage error (exit status 2, the usage line and the message, no
 traceback) before anything is computed or written. The numeric checks are those of
 :mod:`mqteach.validation`, so the command and the library refuse the same values.
 
+Options that set a training parameter take their bounds and default from the
+parameter's record (:func:`option`, :data:`mqteach.config.FIELDS`), so the command,
+the library and the lab never disagree on them.
+
 Output paths are checked here too (:func:`output_dir`, :func:`output_file`); writing
 them atomically is :mod:`mqteach.outputs`.
 """
@@ -17,11 +21,13 @@ import math
 import os
 from pathlib import Path
 
+from .config import FIELDS
 from .validation import check_positive_int, check_real, describe_range
 
 
-def _named(fn, name: str):
+def _named(fn, name: str, allowed: str):
     fn.__name__ = name  # argparse shows it in its fallback messages
+    fn.allowed = allowed  # the words for what it accepts (for help texts)
     return fn
 
 
@@ -42,11 +48,11 @@ def integer(minimum: int = 1):
                 f"must be an integer >= {minimum}, got {text}"
             ) from None
 
-    return _named(parse, f"integer >= {minimum}")
+    return _named(parse, f"integer >= {minimum}", f"an integer >= {minimum}")
 
 
 positive_int = integer(1)
-seed = integer(0)
+seed = integer(FIELDS["seed"].low)
 
 
 def real(low: float = -math.inf, high: float = math.inf, *, low_open=False, unit: str = ""):
@@ -61,10 +67,37 @@ def real(low: float = -math.inf, high: float = math.inf, *, low_open=False, unit
         except ValueError:
             raise argparse.ArgumentTypeError(f"must be {allowed}, got {text!r}") from None
 
-    return _named(parse, "number")
+    return _named(parse, "number", allowed)
 
 
 nonnegative_real = real(0.0)
+
+
+def _integral(info) -> bool:
+    """Whether the parameter takes integers (its default, else its control's range)."""
+    probe = (info.default,) if info.default is not None else info.ui or ()
+    return bool(probe) and all(isinstance(x, int) and not isinstance(x, bool) for x in probe)
+
+
+def for_field(info, minimum: int | None = None):
+    """The ``type=`` accepting what the parameter ``info`` (a
+    :class:`mqteach.config.FieldInfo`) accepts as a number: an integer >= its lower
+    bound (and >= ``minimum``), or a finite number within its bounds."""
+    low = -math.inf if info.low is None else info.low
+    high = math.inf if info.high is None else info.high
+    if _integral(info):
+        return integer(int(max(low, minimum if minimum is not None else low)))
+    return real(low, high, low_open=info.low_open)
+
+
+def option(info, what: str, minimum: int | None = None) -> dict:
+    """``add_argument`` keywords for the parameter ``info``: its type
+    (:func:`for_field`), its default and a help text saying ``what`` it is, what it
+    accepts and its default (a sequence default needs ``nargs`` from the caller)."""
+    kind = for_field(info, minimum)
+    default = info.default
+    shown = " ".join(f"{x:g}" for x in default) if isinstance(default, tuple) else f"{default}"
+    return {"type": kind, "default": default, "help": f"{what}: {kind.allowed} (default {shown})"}
 
 
 def _writable_ancestor(path: Path) -> str | None:
@@ -108,7 +141,7 @@ def output_dir(owned=()):
                 )
         return path
 
-    return _named(parse, "directory")
+    return _named(parse, "directory", "a directory")
 
 
 def output_file(suffixes=()):
@@ -135,12 +168,14 @@ def output_file(suffixes=()):
             )
         return path
 
-    return _named(parse, "file")
+    return _named(parse, "file", "a file")
 
 
 __all__ = [
+    "for_field",
     "integer",
     "nonnegative_real",
+    "option",
     "output_dir",
     "output_file",
     "positive_int",

@@ -27,8 +27,8 @@ from dataclasses import asdict
 from pathlib import Path
 
 from . import argtypes
-from .experiment import DEFAULT_RUNS, LAST, run_experiment
-from .learner import DEFAULT_EPISODES
+from .config import FIELDS
+from .experiment import LAST, RUNS, run_experiment
 from .outputs import atomic_dir
 from .paths import most_likely_path
 
@@ -51,17 +51,15 @@ def add_arguments(parser) -> None:
         help="directory for figures and tables: new, empty, or an earlier output of this "
         "command, which is replaced as a whole (default: figures)",
     )
-    parser.add_argument(
-        "--runs", type=argtypes.positive_int, default=DEFAULT_RUNS, help="runs per strategy"
+    parser.add_argument("--runs", **argtypes.option(RUNS, "runs per strategy"))
+    episodes = argtypes.option(FIELDS["episodes"], "episodes per run", minimum=2)
+    episodes["help"] += (
+        f"; claims compare the first and last {LAST} episodes, or halves of a shorter run"
     )
-    parser.add_argument(
-        "--episodes",
-        type=argtypes.integer(2),
-        default=DEFAULT_EPISODES,
-        help=f"episodes per run, >= 2 (claims compare the first and last {LAST} episodes, "
-        "or halves of a shorter run)",
-    )
-    parser.add_argument("--seed", type=argtypes.seed, default=0, help="root seed of the runs, >= 0")
+    parser.add_argument("--episodes", **episodes)
+    parser.add_argument("--alpha", **argtypes.option(FIELDS["alpha"], "learning rate"))
+    parser.add_argument("--gamma", **argtypes.option(FIELDS["gamma"], "discount factor"))
+    parser.add_argument("--seed", **argtypes.option(FIELDS["seed"], "root seed of the runs"))
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
 
@@ -76,8 +74,9 @@ def run(args) -> int:
 
     grid = wei_ni_2019()
     ex = run_experiment(
-        grid, runs=args.runs, episodes=args.episodes, seed=args.seed, progress=not args.no_progress
-    )
+        grid, runs=args.runs, episodes=args.episodes, alpha=args.alpha, gamma=args.gamma,
+        seed=args.seed, progress=not args.no_progress,
+    )  # fmt: skip
     window = claims_window(args.episodes)
     ex = dataclasses.replace(ex, last=window)
     table = ex.claims_markdown()
@@ -87,12 +86,15 @@ def run(args) -> int:
         (tmp / "claims.md").write_text(
             "# Wei and Ni (2019), reproduced with mqteach\n\n"
             f"Map `maps.wei_ni_2019()`, {args.runs} runs x {args.episodes} episodes per "
-            f"strategy, seed {args.seed}, claims over the first and last {window} episodes"
-            f"{note}, library defaults (see `mqteach.strategies`, `mqteach.learner`).\n\n" + table
+            f"strategy, alpha {args.alpha:g}, gamma {args.gamma:g}, seed {args.seed}, claims "
+            f"over the first and last {window} episodes{note}; otherwise the library's "
+            "defaults (`mqteach.strategies`, `mqteach.config`).\n\n" + table
         )
         data = {
             "runs": args.runs,
             "episodes": args.episodes,
+            "alpha": args.alpha,
+            "gamma": args.gamma,
             "seed": args.seed,
             "window": window,
             "optimal_expected_steps": ex.optimal_steps,

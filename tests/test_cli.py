@@ -46,6 +46,11 @@ PROBES = [
     (["reproduce", "--episodes", "1e3"], 2, "--episodes"),
     (["reproduce", "--seed", "-1"], 2, "--seed: must be an integer >= 0, got -1"),
     (["reproduce", "--seed", "nan"], 2, "--seed"),
+    (["reproduce", "--alpha", "0"], 2, "--alpha: must be a finite number in (0, 1], got '0'"),
+    (["reproduce", "--alpha", "1.5"], 2, "--alpha"),
+    (["reproduce", "--alpha", "nan"], 2, "--alpha"),
+    (["reproduce", "--gamma", "-0.1"], 2, "--gamma: must be a finite number in [0, 1]"),
+    (["reproduce", "--gamma", "inf"], 2, "--gamma"),
     (["reproduce", "--out", ""], 2, "--out: must be a directory path"),
     (["reproduce", "--out", " "], 2, "--out: must be a directory path"),
     (["reproduce", "--out", "{file}"], 2, "is an existing file"),
@@ -220,6 +225,36 @@ def test_ctrl_c_is_status_130(tmp_path, monkeypatch):
     assert code == EXIT_INTERRUPTED and "interrupted" in err and "Traceback" not in err
 
 
+def test_options_take_their_defaults_and_bounds_from_the_config():
+    from mqteach.config import DEFAULT_WEIGHTS, FIELDS
+    from mqteach.experiment import DEFAULT_RUNS
+
+    args = parse(["reproduce"])
+    assert (args.runs, args.episodes, args.alpha, args.gamma, args.seed) == (
+        DEFAULT_RUNS, FIELDS["episodes"].default, FIELDS["alpha"].default,
+        FIELDS["gamma"].default, FIELDS["seed"].default,
+    )  # fmt: skip
+    assert (args.episodes, args.alpha, args.gamma) == (1000, 0.5, 0.95)
+    drift = parse(["drift"])
+    assert tuple(drift.weights) == DEFAULT_WEIGHTS and drift.episodes == 1000
+    assert parse(["reproduce", "--alpha", "1", "--gamma", "0"]).alpha == 1.0
+    out = " ".join(run_main(["reproduce", "--help"])[1].split())  # argparse wraps lines
+    assert "(0, 1] (default 0.5)" in out and "[0, 1] (default 0.95)" in out
+
+
+def test_reproduce_passes_alpha_and_gamma_to_the_experiment(tmp_path, monkeypatch):
+    seen = {}
+
+    def fake(*args, **kwargs):
+        seen.update(kwargs)
+        raise KeyboardInterrupt  # stop before anything is written
+
+    monkeypatch.setattr(reproduce, "run_experiment", fake)
+    argv = ["reproduce", "--out", str(tmp_path / "o"), "--alpha", "0.25", "--gamma", "0.9"]
+    assert run_main([*argv, *TINY])[0] == EXIT_INTERRUPTED
+    assert (seen["alpha"], seen["gamma"], seen["runs"], seen["episodes"]) == (0.25, 0.9, 1, 3)
+
+
 # ---------------------------------------------------------------- properties
 def parse(argv):
     """The parsed args, or the exit status argparse chose, with stderr swallowed."""
@@ -274,6 +309,7 @@ def test_weights_are_accepted_exactly_when_nonnegative_finite_and_not_both_zero(
 
 TOKENS = st.sampled_from(
     ["reproduce", "drift", "--runs", "--episodes", "--seed", "--out", "--strength", "--weights",
+     "--alpha", "--gamma",
      "--time-limit", "--seeds", "--csv", "--controllers", "A*", "0", "1", "-1", "2.5", "nan",
      "inf", "1e20", "", "x", "--help", "--no-progress", "--traceback"]
 )  # fmt: skip

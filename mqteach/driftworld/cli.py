@@ -21,6 +21,7 @@ import importlib.util
 import sys
 
 from .. import argtypes
+from ..config import FIELDS
 from ..outputs import atomic_file
 from ..validation import check_weights
 from .currents import CURRENTS
@@ -66,19 +67,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help=f"controllers among {', '.join((*STATIC, *LEARNED, 'optimal'))} "
         f"(default: {' '.join(DEFAULT_LINEUP)})",
     )
+    weights = argtypes.option(FIELDS["weights"], "objective weights, each")
+    weights["help"] += "; not both zero, normalised"
+    parser.add_argument("--weights", nargs=2, metavar=("W_PATH", "W_SAFETY"), **weights)
     parser.add_argument(
-        "--weights",
-        type=argtypes.nonnegative_real,
-        nargs=2,
-        default=(0.5, 0.5),
-        metavar=("W_PATH", "W_SAFETY"),
-        help="objective weights, >= 0 and not both zero (normalised; default 0.5 0.5)",
-    )
-    parser.add_argument(
-        "--episodes",
-        type=argtypes.positive_int,
-        default=1000,
-        help="training episodes of learned policies",
+        "--episodes", **argtypes.option(FIELDS["episodes"], "training episodes of learned policies")
     )
     parser.add_argument(
         "--time-limit",

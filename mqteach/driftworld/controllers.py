@@ -27,6 +27,7 @@ import math
 import numpy as np
 
 from .._checks import _show, check_nonnegative, check_weights
+from ..config import DEFAULT_WEIGHTS
 from ..dp import greedy
 
 
@@ -154,7 +155,7 @@ class ReplanningAStar(PlanFollower):
     def __init__(
         self,
         grid_or_world,
-        weights=(0.5, 0.5),
+        weights=DEFAULT_WEIGHTS,
         every: float = 2.0,
         planner=None,
         kp: float = 4.0,

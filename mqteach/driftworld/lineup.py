@@ -17,6 +17,7 @@ optimal policies are made per strength (the MDP they solve changes with it).
 from __future__ import annotations
 
 from .._checks import _show, check_weights
+from ..config import DEFAULT_EPISODES, DEFAULT_WEIGHTS
 from .controllers import LearnedPolicy, PlanFollower, ReplanningAStar
 from .currents import make_current
 from .discretise import discretise
@@ -48,8 +49,8 @@ class Lineup:
         world,
         current: str = "double-gyre",
         include=DEFAULT_LINEUP,
-        weights=(0.5, 0.5),
-        episodes: int = 1000,
+        weights=DEFAULT_WEIGHTS,
+        episodes: int = DEFAULT_EPISODES,
         seed: int = 0,
         robot: Robot | None = None,
         replan_every: float = 2.0,
