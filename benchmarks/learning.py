@@ -23,13 +23,15 @@ from pathlib import Path
 import numpy as np
 
 from benchmarks._naive_mq import naive_mq_learning
-from mqteach import maps
-from mqteach.experiment import run_experiment
+from mqteach import config, maps
+from mqteach.experiment import DEFAULT_RUNS, run_experiment
 from mqteach.learner import train
 from mqteach.strategies import make_strategy
 
 C_SOURCE = Path(__file__).with_name("_mq_reference.c")
-RUNS, EPISODES, W, ALPHA, GAMMA, MAX_STEPS = 10, 1000, (0.5, 0.5), 0.5, 0.95, 1000
+# The paper's experiment with the library's defaults (defined in mqteach.config).
+RUNS, EPISODES, W = DEFAULT_RUNS, config.DEFAULT_EPISODES, config.DEFAULT_WEIGHTS
+ALPHA, GAMMA, MAX_STEPS = config.DEFAULT_ALPHA, config.DEFAULT_GAMMA, config.DEFAULT_MAX_STEPS
 COLD = """
 import time
 t = time.perf_counter()

@@ -35,7 +35,7 @@ DEFAULT_WEIGHTS = (0.5, 0.5)  # (path, safety): the paper's equal trade-off
 DEFAULT_STRATEGY = "softmax"
 DEFAULT_EPISODES = 1000
 DEFAULT_ALPHA = 0.5
-DEFAULT_MAX_STEPS = 1000  # = mqteach.env.DEFAULT_MAX_STEPS, the env's own limit
+DEFAULT_MAX_STEPS = 1000  # also the environment's step limit (mqteach.env imports it)
 DEFAULT_Q_INIT = 0.0
 DEFAULT_SEED = 0
 

@@ -12,9 +12,10 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from .config import DEFAULT_MAX_STEPS
 from .gridworld import GridWorld
 from .momdp import MOMDP
-from .registration import DEFAULT_MAX_STEPS, ENV_ID, register_envs
+from .registration import ENV_ID, register_envs
 from .validation import check_positive_int, short_repr
 
 # Colours of the rgb_array rendering (RGB 0-255).
@@ -54,9 +55,10 @@ class DriftGridEnv(gym.Env):
     ## Episode End
     Terminated on entering a terminal state (the goal). Truncated after
     ``max_episode_steps`` steps: ``gym.make("mqteach/DriftGrid-v0")`` cuts episodes
-    with a :class:`gymnasium.wrappers.TimeLimit` (1000 steps, or ``gym.make(...,
-    max_episode_steps=n)``) and builds the env with no limit of its own; an env built
-    directly has its own limit (default 1000; None for none).
+    with a :class:`gymnasium.wrappers.TimeLimit` (``mqteach.config.DEFAULT_MAX_STEPS``
+    steps, or ``gym.make(..., max_episode_steps=n)``) and builds the env
+    with no limit of its own; an env built directly has its own limit (default the
+    same; None for none).
 
     ## Arguments
     ``model``: a GridWorld or MOMDP (default :func:`mqteach.maps.wei_ni_2019`).

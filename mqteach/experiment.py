@@ -22,10 +22,17 @@ import numpy as np
 from . import reach
 from ._checks import _show, check_positive_int
 from .claims import NEARLY_EVERY_CELL, SETTLE_TOL, Claim
-from .config import FieldInfo
-from .dp import DEFAULT_GAMMA, Solution, value_iteration
+from .config import (
+    DEFAULT_ALPHA,
+    DEFAULT_EPISODES,
+    DEFAULT_GAMMA,
+    DEFAULT_SEED,
+    DEFAULT_WEIGHTS,
+    FieldInfo,
+)
+from .dp import Solution, value_iteration
 from .gridworld import GridWorld
-from .learner import DEFAULT_ALPHA, DEFAULT_EPISODES, DEFAULT_WEIGHTS, TrainResult, train
+from .learner import TrainResult, train
 from .measures import expected_steps, path_collisions
 from .metrics import (
     NEAR_FAR_BINS,
@@ -197,7 +204,7 @@ def run_experiment(
     weights=DEFAULT_WEIGHTS,
     alpha: float = DEFAULT_ALPHA,
     gamma: float = DEFAULT_GAMMA,
-    seed: int = 0,
+    seed: int = DEFAULT_SEED,
     max_steps: int | None = None,
     progress: bool = True,
 ) -> ExperimentResult:

@@ -20,8 +20,9 @@ so ``gym.make(ENV_ID, max_episode_steps=n)`` really gives n-step episodes.
 
 from __future__ import annotations
 
+from .config import DEFAULT_MAX_STEPS  # the step limit of training and of the env
+
 ENV_ID = "mqteach/DriftGrid-v0"
-DEFAULT_MAX_STEPS = 1000  # = mqteach.learner.DEFAULT_MAX_STEPS
 
 
 def register_envs() -> None:

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import mqteach
+from mqteach.baselines.ompl_planners import PLANNERS
 from mqteach.baselines.plan import continuous_path_cost
 from mqteach.continuous import ContinuousWorld
 from mqteach.gridworld import GridWorld
@@ -18,7 +19,6 @@ from mqteach.gridworld import GridWorld
 needs_ompl = pytest.mark.skipif(
     importlib.util.find_spec("ompl") is None, reason="the ompl wheel is not installed here"
 )
-PLANNERS = ("RRTConnect", "RRTstar", "InformedRRTstar", "BITstar", "PRMstar")
 SMALL = {"RRTConnect": 100_000, "RRTstar": 400, "InformedRRTstar": 400, "BITstar": 800,
          "PRMstar": 300}  # fmt: skip
 

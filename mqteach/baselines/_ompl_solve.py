@@ -32,7 +32,6 @@ else:  # run as a script (see above): this file's folder is sys.path[0]
     from clearance import DiscChecker
     from danger_field import DangerField
 
-PLANNERS = ("RRTConnect", "RRTstar", "InformedRRTstar", "BITstar", "PRMstar")
 LOG_LEVELS = {"none": ou.LOG_NONE, "error": ou.LOG_ERROR, "warn": ou.LOG_WARN, "info": ou.LOG_INFO}
 FROZEN_SOLVE_SECONDS = 1.0  # PRM*: how long to wait for start and goal to join the roadmap
 _seed_in_force: list = []  # the seed this process's OMPL RNG was given, if any

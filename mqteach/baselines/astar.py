@@ -47,6 +47,7 @@ import time
 import numpy as np
 
 from ..actions import move_length
+from ..config import DEFAULT_WEIGHTS
 from ..drift import land
 from ..gridworld import GridWorld
 from ..validation import check_real, check_weights
@@ -77,7 +78,7 @@ def neighbours(grid: GridWorld, cell) -> list[tuple[int, tuple[int, int], float]
 
 
 def astar(
-    grid: GridWorld, weights=(0.5, 0.5), start=None, goal=None, cell_size: float = 1.0
+    grid: GridWorld, weights=DEFAULT_WEIGHTS, start=None, goal=None, cell_size: float = 1.0
 ) -> Plan:
     """The cheapest drift-free path on ``grid`` from ``start`` to ``goal`` (default:
     the grid's) for the synthetic objective ``weights`` (see the module docstring).

@@ -86,6 +86,7 @@ except ImportError as exc:
 
 import numpy as np
 
+from ..config import DEFAULT_WEIGHTS
 from ..continuous import ContinuousWorld
 from ..gridworld import GridWorld
 from ..validation import check_nonnegative, check_weights, short_repr
@@ -229,7 +230,7 @@ def _objective_weights(planner, objective, weights) -> np.ndarray:
     if not isinstance(objective, str) or objective not in OBJECTIVES:
         raise ValueError(f"objective must be one of {OBJECTIVES}, got {short_repr(objective)}")
     if objective == "weighted":
-        w = check_weights((0.5, 0.5) if weights is None else weights, 2)
+        w = check_weights(DEFAULT_WEIGHTS if weights is None else weights, 2)
     elif weights is not None:
         raise ValueError(
             f"weights are only for objective='weighted'; objective={objective!r} fixes "

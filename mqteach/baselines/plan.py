@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..actions import move_length
+from ..config import DEFAULT_WEIGHTS
 
 
 @dataclass(frozen=True, eq=False)
@@ -68,7 +69,7 @@ class Plan:
     time: float
     iterations: int
     objective: str = "weighted"
-    weights: np.ndarray = field(default_factory=lambda: np.array([0.5, 0.5]))
+    weights: np.ndarray = field(default_factory=lambda: np.array(DEFAULT_WEIGHTS))
     actions: np.ndarray | None = None
     seed: int | None = None
 
