@@ -13,7 +13,17 @@ that measurement). The thresholds are the project's reading of the paper's words
   ``window`` episodes within :data:`SETTLE_TOL` (5 %) of the DP-optimal
   expected steps;
 * "(nearly) every cell": at least :data:`NEARLY_EVERY_CELL` (95 %) of the
-  reachable non-goal cells.
+  reachable non-goal cells;
+* "explores more", measured a second way when the runs recorded their visits
+  (``run_experiment(..., record_visits=True)``): a larger share of the reachable
+  non-goal cells visited at least :data:`mqteach.summary.COVERAGE_VISITS` times
+  during training (``StrategySummary.coverage``). Visits are counted over the whole
+  run, but the late, nearly greedy episodes follow one path, so the share is made by
+  the early episodes. Measured on the default map (10 runs, root seeds 0 and 1, 50,
+  100, 200 and 1000 episodes), every strategy visits every such cell at least 5
+  times: optimistic initial values (Q = 0 against negative returns) send even
+  epsilon = 0.1 everywhere, so coverage cannot separate the strategies there, and
+  the claim, which needs softmax strictly ahead, does not hold on this measure.
 
 The windows are the ones measured (``StrategySummary.window``, at most the run's
 length) and every description names them, so a short run never reports "the last
@@ -60,6 +70,8 @@ class PaperClaim:
         predicate: the measured numbers -> whether the claim holds.
         describe: the measured numbers -> the "measured" text of the table.
         source: where the paper makes it.
+        uses: the summary attributes the measure reads that a run may lack (None, e.g.
+            ``coverage`` without recorded visits); the claim applies only with them.
     """
 
     claim: str
@@ -69,10 +81,13 @@ class PaperClaim:
     predicate: Callable[[dict[str, Any]], bool]
     describe: Callable[[dict[str, Any]], str]
     source: str
+    uses: tuple[str, ...] = ()
 
     def applies(self, rows: Rows) -> bool:
-        """Whether the strategies it is about were run."""
+        """Whether the strategies it is about were run, with the numbers it reads."""
         if not rows or any(n not in rows for n in self.needs):
+            return False
+        if any(getattr(s, a) is None for s in rows.values() for a in self.uses):
             return False
         return not self.compares or len(rows) > len(self.needs)
 
@@ -151,6 +166,31 @@ def _explores_early() -> PaperClaim:
     )
 
 
+def _explores_early_coverage() -> PaperClaim:
+    def describe(m):
+        from .summary import COVERAGE_VISITS  # summary imports this module
+
+        others = ", ".join(f"{r.strategy} {r.coverage:.1%}" for r in m["others"])
+        text = (
+            f"cells visited >= {COVERAGE_VISITS} times in training: softmax "
+            f"{m['softmax'].coverage:.1%}, {others}"
+        )
+        if all(r.coverage == 1.0 for r in [m["softmax"], *m["others"]]):
+            text += " (every strategy visits every cell: coverage cannot separate them)"
+        return text
+
+    return PaperClaim(
+        claim="softmax explores more early",
+        needs=("softmax",),
+        compares=True,
+        measure=lambda rows: {"softmax": rows["softmax"], "others": _others(rows, "softmax")},
+        predicate=lambda m: all(m["softmax"].coverage > r.coverage for r in m["others"]),
+        describe=describe,
+        source="Figure 3(a), read as coverage of the map (the project's second measure)",
+        uses=("coverage",),
+    )
+
+
 def _every_cell() -> PaperClaim:
     return PaperClaim(
         claim="the softmax policy is right in (nearly) every cell",
@@ -188,6 +228,7 @@ PAPER_CLAIMS: tuple[PaperClaim, ...] = (
     _settles("adaptive-epsilon", expected=True),
     _settles("softmax", expected=True),
     _explores_early(),
+    _explores_early_coverage(),
     _every_cell(),
     _more_cells(),
 )
@@ -206,19 +247,25 @@ def evaluate_claims(result, claims=PAPER_CLAIMS) -> list[Claim]:
 
 def claims_markdown(result, claims=PAPER_CLAIMS) -> str:
     """The per-strategy summary and the claims as two Markdown tables."""
+    from .summary import COVERAGE_VISITS
+
     rows = _rows(result)
     windows = sorted({s.window for s in rows.values()})
     last = "/".join(str(w) for w in windows)
+    coverage = bool(rows) and all(s.coverage is not None for s in rows.values())
+    extra = f" cells visited >= {COVERAGE_VISITS} times |" if coverage else ""
     lines = [
         f"| strategy | collision-free runs | mean steps, last {last} | "
-        "DP-optimal expected steps | greedy policy expected steps | cells with optimal action |",
-        "|---|---|---|---|---|---|",
+        "DP-optimal expected steps | greedy policy expected steps | cells with optimal action |"
+        + extra,
+        "|---|---|---|---|---|---|" + ("---|" if coverage else ""),
     ]
     for s in rows.values():
         lines.append(
             f"| {s.strategy} | {s.collision_free_runs}/{s.runs} | "
             f"{s.mean_steps_last:.2f} ± {s.std_steps_last:.2f} | {s.optimal_steps:.2f} | "
             f"{s.greedy_expected_steps:.2f} | {s.optimal_share:.1%} |"
+            + (f" {s.coverage:.1%} |" if coverage else "")
         )
     lines += ["", "| claim (Wei and Ni 2019) | measured | holds |", "|---|---|---|"]
     for c in evaluate_claims(rows, claims):

@@ -9,11 +9,19 @@ are not differences of luck in the draw of seeds.
 Every run is measured against exact dynamic programming on the same model by
 :func:`mqteach.summary.summarise_run` (shared with the exploration lab); the
 paper's claims, decided on those numbers, are data in :mod:`mqteach.claims`.
+
+Interrupting: Ctrl-C (the notebook's stop button) during :func:`run_experiment`
+ends it within about a second and keeps every run that finished: the result has
+``interrupted=True``, holds only the complete runs (the run under way is dropped, so
+every run kept has all its episodes) and leaves out the strategies not reached, and a
+warning says what finished. Ctrl-C before any run finished raises KeyboardInterrupt
+(nothing to keep), as does a second Ctrl-C.
 """
 
 from __future__ import annotations
 
 import numbers
+import warnings
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -29,6 +37,7 @@ from .config import (
     DEFAULT_SEED,
     DEFAULT_WEIGHTS,
     FieldInfo,
+    TrainConfig,
 )
 from .dp import Solution, value_iteration
 from .gridworld import GridWorld
@@ -63,6 +72,10 @@ RUNS = FieldInfo(
 )
 
 
+class InterruptedRunsWarning(UserWarning):
+    """Ctrl-C ended :func:`run_experiment` early; the message says which runs finished."""
+
+
 def run_seeds(seed: int, runs: int) -> tuple[int, ...]:
     """The per-run seeds of an experiment: run i gets the i-th child of
     ``np.random.SeedSequence(seed)``, as one 64-bit int (a seed for :func:`train`).
@@ -91,6 +104,8 @@ class ExperimentResult:
         last: the length of the first and last windows the summary and the claims
             measure (the paper's 200); a shorter run is measured over all its episodes
             and says so (:attr:`window`).
+        interrupted: True when Ctrl-C ended :func:`run_experiment` early; ``results``
+            then holds the runs that finished (see the module docstring).
     """
 
     results: dict[str, list[TrainResult]]
@@ -99,15 +114,19 @@ class ExperimentResult:
     seeds: tuple[int, ...]
     grid: GridWorld | None = None
     last: int = LAST
+    interrupted: bool = False
 
     def __post_init__(self):
         check_positive_int("last", self.last)
 
     def __repr__(self) -> str:
         names = ", ".join(self.strategies)
+        runs = sorted({len(r) for r in self.results.values()}, reverse=True)
+        flag = ", interrupted" if self.interrupted else ""
         return (
-            f"ExperimentResult({names}; runs={len(self.seeds)}, episodes={self.episodes}, "
-            f"states={self.mdp.n_states}, optimal steps={self.optimal_steps:.2f})"
+            f"ExperimentResult({names}; runs={'/'.join(map(str, runs))}, "
+            f"episodes={self.episodes}, states={self.mdp.n_states}, "
+            f"optimal steps={self.optimal_steps:.2f}{flag})"
         )[:199]
 
     def _repr_markdown_(self) -> str:
@@ -207,6 +226,7 @@ def run_experiment(
     seed: int = DEFAULT_SEED,
     max_steps: int | None = None,
     progress: bool = True,
+    record_visits: bool = False,
 ) -> ExperimentResult:
     """The paper's protocol: every strategy, ``runs`` runs of ``episodes`` episodes.
 
@@ -216,7 +236,13 @@ def run_experiment(
             three), or a single one (``"softmax"``).
         seed: the root of the per-run seeds; the same seed gives the same result.
         progress: show a tqdm progress bar over the runs.
-        Other arguments as in :func:`mqteach.learner.train`, the same for all runs.
+        record_visits: count every run's state visits (``TrainResult.visits``), so the
+            summary reports the cells explored (``StrategySummary.coverage``) and the
+            claims judge exploration on them too.
+        Other arguments as in :func:`mqteach.learner.train` (defaults:
+        :mod:`mqteach.config`), the same for all runs.
+
+    Ctrl-C returns the runs finished so far, marked ``interrupted`` (module docstring).
     """
     if model is None:
         from .maps import wei_ni_2019
@@ -227,26 +253,62 @@ def run_experiment(
     grid = model if isinstance(model, GridWorld) else None
     mdp = as_mdp(model)
     runs = check_positive_int("runs", runs)
-    episodes = check_positive_int("episodes", episodes)
+    base = TrainConfig(
+        weights=weights, episodes=episodes, alpha=alpha, gamma=gamma, max_steps=max_steps
+    )  # checked once, before anything runs
     strats = [make_strategy(s) for s in _strategy_list(strategies)]
     names = [s.name for s in strats]
     if len(set(names)) != len(names) or not names:
         raise ValueError(f"strategies must have distinct names, got {names}")
     seeds = run_seeds(seed, runs)
+    optimal = value_iteration(mdp, weights, gamma)  # fails fast (e.g. gamma 1, no end)
+    configs = [(strat, base.replace(strategy=strat, seed=s)) for strat in strats for s in seeds]
+    results, stopped = _train_all(mdp, configs, record_visits, progress)
+    if stopped:
+        results = _partial(results, names, runs)
+    return ExperimentResult(results, mdp, optimal, seeds, grid, interrupted=stopped)
+
+
+def _train_all(mdp, configs, record_visits: bool, progress: bool):
+    """Train every (strategy, config) in order; ``(results, stopped)``. Ctrl-C during a
+    run ends it (``train`` returns it interrupted), between runs it stops before the
+    next: either way the loop ends and the interrupted run is not kept."""
     from tqdm.auto import tqdm
 
-    results: dict[str, list[TrainResult]] = {n: [] for n in names}
-    with tqdm(total=len(strats) * runs, desc="MQ-Learning runs", disable=not progress) as bar:
-        for strat in strats:
-            for s in seeds:
-                r = train(
-                    mdp, weights=weights, strategy=strat, episodes=episodes, alpha=alpha,
-                    gamma=gamma, seed=s, max_steps=max_steps,
-                )  # fmt: skip
-                results[strat.name].append(r)
-                bar.update()
-    optimal = value_iteration(mdp, weights, gamma)
-    return ExperimentResult(results, mdp, optimal, seeds, grid)
+    from .learner import _sigint_flag
+
+    results: dict[str, list[TrainResult]] = {}
+    with (
+        tqdm(total=len(configs), desc="MQ-Learning runs", disable=not progress) as bar,
+        _sigint_flag() as hit,
+    ):
+        for strat, cfg in configs:
+            runs = results.setdefault(strat.name, [])
+            if hit["hit"]:
+                return results, True
+            r = train(mdp, cfg, record_visits=record_visits)
+            if r.interrupted:
+                return results, True
+            runs.append(r)
+            bar.update()
+    return results, False
+
+
+def _partial(results: dict, names: list, runs: int) -> dict:
+    """The complete runs of an interrupted experiment, with a warning saying which;
+    KeyboardInterrupt when no run finished."""
+    kept = {k: v for k, v in results.items() if v}
+    done = ", ".join(f"{k} {len(v)}/{runs}" for k, v in kept.items()) or "no run"
+    missing = [n for n in names if n not in kept]
+    text = f"run_experiment interrupted: runs finished: {done}" + (
+        f"; not run: {', '.join(missing)}" if missing else ""
+    )
+    if not kept:
+        raise KeyboardInterrupt(text)
+    warnings.warn(
+        text + " (the result holds the finished runs only)", InterruptedRunsWarning, stacklevel=3
+    )
+    return kept
 
 
 def _strategy_list(strategies) -> list:
@@ -276,6 +338,7 @@ __all__ = [
     "SETTLE_TOL",
     "Claim",
     "ExperimentResult",
+    "InterruptedRunsWarning",
     "RunSummary",
     "StrategySummary",
     "agreement_by_distance",

@@ -23,12 +23,14 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import sys
+import warnings
 from dataclasses import asdict
 from pathlib import Path
 
 from . import argtypes
 from .config import FIELDS
-from .experiment import LAST, RUNS, run_experiment
+from .experiment import LAST, RUNS, InterruptedRunsWarning, run_experiment
 from .outputs import atomic_dir
 from .paths import most_likely_path
 
@@ -73,10 +75,16 @@ def run(args) -> int:
     from .maps import wei_ni_2019
 
     grid = wei_ni_2019()
-    ex = run_experiment(
-        grid, runs=args.runs, episodes=args.episodes, alpha=args.alpha, gamma=args.gamma,
-        seed=args.seed, progress=not args.no_progress,
-    )  # fmt: skip
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", InterruptedRunsWarning)  # said below, as one line
+        ex = run_experiment(
+            grid, runs=args.runs, episodes=args.episodes, alpha=args.alpha, gamma=args.gamma,
+            seed=args.seed, progress=not args.no_progress,
+        )  # fmt: skip
+    if ex.interrupted:  # Ctrl-C: the claims need every run; the old outputs stay
+        done = ", ".join(f"{k} {len(v)}/{args.runs}" for k, v in ex.results.items())
+        print(f"mqteach reproduce: runs finished before Ctrl-C: {done}", file=sys.stderr)
+        raise KeyboardInterrupt
     window = claims_window(args.episodes)
     ex = dataclasses.replace(ex, last=window)
     table = ex.claims_markdown()

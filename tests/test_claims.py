@@ -28,7 +28,9 @@ def test_the_seven_claims_and_their_predicates():
         "softmax": row("softmax", optimal_share=0.97, optimal_share_min=0.9),
     }
     claims = C.evaluate_claims(rows)
-    assert [c.claim for c in claims] == [c.claim for c in C.PAPER_CLAIMS]
+    # all but the coverage measure, which needs recorded visits
+    assert [c.claim for c in claims] == [c.claim for c in C.PAPER_CLAIMS if not c.uses]
+    assert len(claims) == 7 == len(C.PAPER_CLAIMS) - 1
     assert all(c.holds for c in claims), [c for c in claims if not c.holds]
     # 42 steps is 13.5 % above 37: not settled; 38.8 (4.9 %) is
     assert not C.settled(42.0, 37.0) and C.settled(38.8, 37.0) and not C.settled(38.9, 37.0)
@@ -40,6 +42,35 @@ def test_the_seven_claims_and_their_predicates():
     one_crash = dict(rows, softmax=row("softmax", collision_free_runs=9))
     first = C.evaluate_claims(one_crash)[0]
     assert not first.holds and "softmax: 9/10" in first.measured
+
+
+def test_exploration_is_also_judged_on_coverage_when_visits_were_recorded():
+    def rows(softmax, adaptive, eps):
+        return {
+            "epsilon-greedy": row("epsilon-greedy", mean_steps_first=50.0, coverage=eps),
+            "adaptive-epsilon": row("adaptive-epsilon", mean_steps_first=55.0, coverage=adaptive),
+            "softmax": row("softmax", coverage=softmax),
+        }
+
+    def early(rs):
+        return [c for c in C.evaluate_claims(rs) if c.claim == "softmax explores more early"]
+
+    steps, coverage = early(rows(0.9, 0.8, 0.7))
+    assert steps.holds and coverage.holds
+    assert coverage.measured == (
+        "cells visited >= 5 times in training: softmax 90.0%, epsilon-greedy 70.0%, "
+        "adaptive-epsilon 80.0%"
+    )
+    assert not early(rows(0.8, 0.8, 0.7))[1].holds  # a tie is not "more"
+    assert not early(rows(0.7, 0.8, 0.6))[1].holds
+    tie = early(rows(1.0, 1.0, 1.0))[1]
+    assert not tie.holds and "coverage cannot separate them" in tie.measured
+    # one strategy without recorded visits: the coverage measure is left out
+    partial = dict(rows(0.9, 0.8, 0.7), softmax=row("softmax"))
+    assert len(early(partial)) == 1
+    md = C.claims_markdown(rows(0.9, 0.8, 0.7))
+    assert "| cells visited >= 5 times |" in md and "| 90.0% |" in md
+    assert "cells visited" not in C.claims_markdown(partial).split("\n")[0]
 
 
 def test_claims_about_strategies_not_run_are_left_out():

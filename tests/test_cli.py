@@ -255,6 +255,26 @@ def test_reproduce_passes_alpha_and_gamma_to_the_experiment(tmp_path, monkeypatc
     assert (seen["alpha"], seen["gamma"], seen["runs"], seen["episodes"]) == (0.25, 0.9, 1, 3)
 
 
+def test_an_interrupted_experiment_is_status_130_and_writes_nothing(tmp_path, monkeypatch):
+    import dataclasses
+
+    import mqteach.experiment as E
+
+    real, calls = E.train, []
+
+    def train(*args, **kwargs):  # the second run comes back interrupted (Ctrl-C)
+        calls.append(1)
+        r = real(*args, **kwargs)
+        return dataclasses.replace(r, interrupted=True) if len(calls) == 2 else r
+
+    monkeypatch.setattr(E, "train", train)
+    out = tmp_path / "o"
+    code, _, err = run_main(["reproduce", "--out", str(out), "--runs", "2", *TINY[2:]])
+    assert code == EXIT_INTERRUPTED and len(calls) == 2
+    assert "runs finished before Ctrl-C: epsilon-greedy 1/2" in err and "Traceback" not in err
+    assert "Warning" not in err and not out.exists()
+
+
 # ---------------------------------------------------------------- properties
 def parse(argv):
     """The parsed args, or the exit status argparse chose, with stderr swallowed."""

@@ -279,3 +279,132 @@ def test_coverage_enters_the_summary_when_visits_were_recorded(small):
     assert row.coverage == pytest.approx(run.coverage) and row.runs == 2
     with pytest.raises(ValueError, match="no runs"):
         summarise_strategy("softmax", [], 37.0)
+
+
+# ---------------------------------------------------------------- interrupting
+def interrupt_after(monkeypatch, finished: int, how: str = "train"):
+    """Make ``run_experiment``'s train finish ``finished`` runs, then be interrupted:
+    ``how="train"`` the next run comes back ``interrupted=True`` (Ctrl-C inside the
+    kernel), ``how="signal"`` a real SIGINT arrives right after run ``finished``."""
+    import dataclasses
+    import os
+    import signal
+
+    import mqteach.experiment as E
+
+    real, calls = E.train, []
+
+    def train(*args, **kwargs):
+        calls.append(1)
+        if how == "train" and len(calls) > finished:
+            return dataclasses.replace(real(*args, **kwargs), interrupted=True)
+        r = real(*args, **kwargs)
+        if how == "signal" and len(calls) == finished:
+            os.kill(os.getpid(), signal.SIGINT)  # between two runs
+        return r
+
+    monkeypatch.setattr(E, "train", train)
+    return calls
+
+
+@pytest.mark.parametrize("how", ["train", "signal"])
+def test_an_interrupted_experiment_keeps_the_runs_that_finished(monkeypatch, how):
+    from mqteach.experiment import InterruptedRunsWarning
+
+    full = run_experiment(runs=3, episodes=20, seed=4, progress=False)
+    calls = interrupt_after(monkeypatch, 4, how)
+    with pytest.warns(InterruptedRunsWarning) as caught:
+        ex = run_experiment(runs=3, episodes=20, seed=4, progress=False)
+    assert str(caught[0].message).startswith(
+        "run_experiment interrupted: runs finished: epsilon-greedy 3/3, adaptive-epsilon 1/3; "
+        "not run: softmax"
+    )
+    assert len(calls) == (5 if how == "train" else 4)  # no run starts after Ctrl-C
+    assert ex.interrupted and not full.interrupted
+    assert ex.strategies == ("epsilon-greedy", "adaptive-epsilon")
+    assert ex.curves["adaptive-epsilon"].shape == (1, 20)  # complete runs only
+    for name, runs in ex.results.items():
+        for r, same in zip(runs, full.results[name], strict=False):
+            np.testing.assert_array_equal(r.Q, same.Q)  # the same runs as uninterrupted
+    assert ex.seeds == full.seeds and ex.episodes == 20
+    assert "interrupted" in repr(ex) and "runs=3/1" in repr(ex)
+    claims = [c.claim for c in ex.claims()]  # only those about strategies that ran
+    assert "softmax explores more early" not in claims
+    assert "epsilon-greedy does not settle on the optimal episode length" in claims
+
+
+def test_an_experiment_interrupted_before_any_run_finished_raises(monkeypatch):
+    interrupt_after(monkeypatch, 0)
+    with pytest.raises(KeyboardInterrupt, match="runs finished: no run; not run: epsilon"):
+        run_experiment(runs=2, episodes=5, progress=False)
+
+
+def test_ctrl_c_ends_an_experiment_within_a_second(root):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import textwrap
+    import time
+
+    code = """
+        import time, warnings
+        import mqteach.experiment as E
+        from mqteach import maps
+        real = E.train
+        def train(*args, **kwargs):
+            r = real(*args, **kwargs)
+            if not r.interrupted:
+                print("run", flush=True)  # one more run finished
+            return r
+        E.train = train
+        grid = maps.wei_ni_2019()
+        real(grid, episodes=2)  # compiled (or loaded) before the clock starts
+        print("ready", flush=True)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            ex = E.run_experiment(grid, runs=3, episodes=2 * 10**5, progress=False)
+        runs = sum(len(v) for v in ex.results.values())
+        print(time.perf_counter(), ex.interrupted, runs, ex.episodes, flush=True)
+        print(caught[0].message)
+    """
+    env = {**os.environ, "PYTHONPATH": str(root)}
+    proc = subprocess.Popen(
+        [sys.executable, "-c", textwrap.dedent(code)],
+        env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    try:
+        assert proc.stdout.readline().strip() == "ready"
+        assert proc.stdout.readline().strip() == "run"  # one run finished
+        time.sleep(0.2)
+        sent = time.perf_counter()
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 0, err
+    lines = out.splitlines()
+    done_at, interrupted, runs, episodes = lines[lines.count("run")].split()
+    finished = 1 + lines.count("run")  # the first "run" line was read above
+    assert float(done_at) - sent < 1.0
+    assert interrupted == "True" and int(runs) == finished >= 1 and int(episodes) == 2 * 10**5
+    assert "run_experiment interrupted: runs finished: epsilon-greedy" in lines[-1]
+
+
+def test_record_visits_reaches_the_summary_and_the_claims():
+    ex = run_experiment(runs=2, episodes=30, seed=0, progress=False, record_visits=True)
+    for runs in ex.results.values():
+        for r in runs:
+            assert r.visits.sum() == r.episodes + r.steps.sum()  # every visit counted
+    rows = {s.strategy: s for s in ex.summary()}
+    from mqteach.metrics import visit_coverage
+    from mqteach.summary import COVERAGE_VISITS
+
+    for name, runs in ex.results.items():
+        expected = np.mean([visit_coverage(r.visits, ex.cells, COVERAGE_VISITS) for r in runs])
+        assert rows[name].coverage == pytest.approx(expected)
+    claims = [c for c in ex.claims() if c.claim == "softmax explores more early"]
+    assert len(claims) == 2 and claims[1].measured.startswith("cells visited >= 5 times")
+    assert "cells visited >= 5 times |" in ex.claims_markdown()
+    plain = run_experiment(runs=1, episodes=5, progress=False)
+    assert plain.results["softmax"][0].visits is None and plain.summary()[0].coverage is None
