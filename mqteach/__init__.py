@@ -45,12 +45,20 @@ _LAZY = {
     "TrainResult": "mqteach.learner",
     "Agent": "mqteach.agent",
     "run_experiment": "mqteach.experiment",
+    "as_mdp": "mqteach.momdp",
+    "deterministic_front": "mqteach.pareto",
 }
 
 
-# Submodules with heavy imports (matplotlib, ipywidgets, gymnasium, numba, pymunk):
-# ``mqteach.plotting`` works without importing them at ``import mqteach``.
+# Submodules loaded on first use: those with heavy imports (matplotlib, ipywidgets,
+# gymnasium, numba, pymunk), and the measuring layer (exact measures, policy metrics,
+# run summaries, the paper's claims): ``mqteach.metrics`` works without an import.
 _LAZY_MODULES = {
+    "measures",
+    "metrics",
+    "summary",
+    "claims",
+    "reach",
     "plotting",
     "widgets",
     "env",
@@ -105,6 +113,13 @@ __all__ = [
     "TrainConfig",
     "Agent",
     "run_experiment",
+    "as_mdp",
+    "deterministic_front",
+    "measures",
+    "metrics",
+    "summary",
+    "claims",
+    "reach",
     "sof",
     "td_update",
     "greedy",

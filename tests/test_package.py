@@ -31,6 +31,29 @@ def test_promised_names():
     assert callable(mqteach.maps.wei_ni_2019)
 
 
+def test_the_measuring_layer_is_exported_lazily():
+    from mqteach import claims, measures, metrics, momdp, pareto, reach, summary
+
+    for name, module in [
+        ("metrics", metrics), ("claims", claims), ("summary", summary),
+        ("measures", measures), ("reach", reach),
+    ]:  # fmt: skip
+        assert getattr(mqteach, name) is module and name in mqteach.__all__
+    assert (
+        mqteach.as_mdp is momdp.as_mdp and mqteach.deterministic_front is pareto.deterministic_front
+    )
+    assert callable(mqteach.metrics.policy_agreement) and mqteach.claims.PAPER_CLAIMS
+    code = (
+        "import sys, mqteach\n"
+        "print([m for m in ('metrics', 'claims', 'summary', 'measures', 'experiment')"
+        " if 'mqteach.' + m in sys.modules])\n"
+        "mqteach.summary\n"
+        "print('mqteach.summary' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split("\n")[:2] == ["[]", "True"], out.stdout
+
+
 def test_unknown_attribute_is_an_attribute_error():
     try:
         mqteach.no_such_thing  # noqa: B018
