@@ -17,3 +17,14 @@ def require_or_skip(reason: str):
     if os.environ.get("MQTEACH_REQUIRE_BROWSER") == "1":
         pytest.fail(f"required in CI but unavailable: {reason}")
     pytest.skip(reason)
+
+
+def case_id(value) -> str:
+    """A parametrised case's id that is the same in every pytest-xdist worker: functions
+    and classes by name, other objects by a repr with memory addresses removed."""
+    import re
+
+    name = getattr(value, "__qualname__", None)
+    if name is not None and callable(value):
+        return name
+    return re.sub(r" at 0x[0-9a-f]+", "", repr(value))

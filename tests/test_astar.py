@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import case_id
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
@@ -198,7 +199,7 @@ ASTAR_BAD = [
 ]
 
 
-@pytest.mark.parametrize(("kwargs", "error", "match"), ASTAR_BAD, ids=repr)
+@pytest.mark.parametrize(("kwargs", "error", "match"), ASTAR_BAD, ids=case_id)
 def test_bad_input(kwargs, error, match):
     with pytest.raises(error, match=match):
         astar(mqteach.maps.wei_ni_2019(), **kwargs)

@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import case_id
 
 import mqteach
 from mqteach.cli import main
@@ -131,7 +132,7 @@ EVALUATE_BAD = [
 ]
 
 
-@pytest.mark.parametrize(("kwargs", "error", "match"), EVALUATE_BAD, ids=repr)
+@pytest.mark.parametrize(("kwargs", "error", "match"), EVALUATE_BAD, ids=case_id)
 def test_bad_evaluation_input(world, controllers, kwargs, error, match):
     args = {"controllers": controllers, "current": "vortex", "strength": 0.5, "seeds": 1}
     args.update(kwargs)
@@ -150,7 +151,7 @@ SWEEP_BAD = [
 ]
 
 
-@pytest.mark.parametrize(("kwargs", "error", "match"), SWEEP_BAD, ids=repr)
+@pytest.mark.parametrize(("kwargs", "error", "match"), SWEEP_BAD, ids=case_id)
 def test_bad_sweep_input(world, controllers, kwargs, error, match):
     args = {"strengths": (0.5,), "seeds": 1, **kwargs}
     with pytest.raises(error, match=match):

@@ -4,6 +4,7 @@ import warnings
 import gymnasium as gym
 import numpy as np
 import pytest
+from conftest import case_id
 from gymnasium.utils.env_checker import check_env
 from gymnasium.wrappers import TimeLimit
 from test_dp import hand_mdp
@@ -212,7 +213,7 @@ ACTION_CASES = [
 ]
 
 
-@pytest.mark.parametrize(("action", "error"), ACTION_CASES, ids=repr)
+@pytest.mark.parametrize(("action", "error"), ACTION_CASES, ids=case_id)
 def test_bad_action(action, error):
     env = DriftGridEnv()
     env.reset(seed=0)

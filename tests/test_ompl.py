@@ -9,6 +9,7 @@ import textwrap
 
 import numpy as np
 import pytest
+from conftest import case_id
 
 import mqteach
 from mqteach.baselines.plan import continuous_path_cost
@@ -302,7 +303,7 @@ OMPL_BAD = [
 
 
 @needs_ompl
-@pytest.mark.parametrize(("kwargs", "error", "match"), OMPL_BAD, ids=repr)
+@pytest.mark.parametrize(("kwargs", "error", "match"), OMPL_BAD, ids=case_id)
 def test_bad_input(world, kwargs, error, match):
     from mqteach.baselines.ompl_planners import plan_ompl
 

@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import case_id
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -59,7 +60,7 @@ CASES = [
 ]
 
 
-@pytest.mark.parametrize(("check", "args", "error", "match"), CASES, ids=repr)
+@pytest.mark.parametrize(("check", "args", "error", "match"), CASES, ids=case_id)
 def test_bad_values(check, args, error, match):
     with pytest.raises(error, match=match):
         check(*args)
