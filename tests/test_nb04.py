@@ -1,0 +1,187 @@
+"""Notebook 04 (weights and trade-offs): the assignment source is well formed, and the
+exact numbers its prose and printouts rely on (exact DP on the default map, the
+crossing MOMDP of section 5), recomputed with the library."""
+
+from __future__ import annotations
+
+import itertools
+import json
+from functools import cache
+
+import numpy as np
+import pytest
+from test_nb03 import ROOT, check_assignment_source, questions
+
+from mqteach import MOMDP, maps, most_likely_path, pareto_front, policy_evaluation, value_iteration
+from mqteach.experiment import expected_steps
+from mqteach.learner import train
+
+NAME = "04_weights_and_tradeoffs"
+GAMMA = 0.95
+
+
+def test_assignment_source():
+    qs = check_assignment_source(NAME)
+    assert [(q["name"], q["points"], q["manual"]) for q in qs] == [
+        ("q1", 3, False),
+        ("q2", 3, False),
+        ("q3", 2, False),
+        ("q4", 2, False),
+        ("q5", 3, True),
+        ("q6", 2, True),
+    ]
+
+
+def test_student_notebook_has_no_hidden_tests():
+    student = json.loads((ROOT / "notebooks" / f"{NAME}.ipynb").read_text())
+    text = "\n".join("".join(c["source"]) for c in student["cells"])
+    tests = student["metadata"]["otter"]["tests"]
+    assert set(tests) == {q["name"] for q in questions(ROOT / "instructor" / f"{NAME}.ipynb")} - {
+        "q5",
+        "q6",
+    }
+    assert all(not case["hidden"] for t in tests.values() for case in t["suites"][0]["cases"])
+    assert "np.linalg.solve(np.eye(live.sum())" not in text  # q2's answer
+    assert "d0 / (d0 - d1)" not in text  # q3's answer
+
+
+@cache
+def model():
+    grid = maps.wei_ni_2019()
+    return grid, grid.to_mdp()
+
+
+def test_extremes_and_compromise():
+    grid, mdp = model()
+    steps, values = {}, {}
+    for w in (0.0, 0.05, 0.5, 1.0):
+        sol = value_iteration(mdp, (1 - w, w), GAMMA)
+        steps[w] = len(most_likely_path(mdp, sol.policy)) - 1
+        values[w] = tuple(np.round(sol.start_value(mdp), 3))
+    assert steps == {0.0: 31, 0.05: 29, 0.5: 37, 1.0: 1}
+    assert values == {
+        0.0: (-16.652, -6.223),
+        0.05: (-16.799, -0.905),
+        0.5: (-17.143, 0.0),
+        1.0: (-20.0, 0.0),
+    }
+    # w = 1: "up" at the start bumps the top border; the robot never leaves the start.
+    sol = value_iteration(mdp, (0.0, 1.0), GAMMA)
+    assert sol.policy[mdp.start] == 0
+    assert list(most_likely_path(mdp, sol.policy)) == [mdp.start, mdp.start]
+    assert grid.step_outcomes(grid.start, 0) == [
+        (1.0, grid.start, pytest.approx([-1.0, 0.0]), False)
+    ]
+
+
+def test_discounting_section():
+    grid, mdp = model()
+    out = {}
+    for wv in [(1.0, 0.0), (0.5, 0.5)]:
+        for g in (0.95, 0.99):
+            sol = value_iteration(mdp, wv, g)
+            path = most_likely_path(mdp, sol.policy)
+            und = mdp.start_distribution @ policy_evaluation(mdp, sol.policy, 1.0)
+            out[wv, g] = (len(path) - 1, round(expected_steps(mdp, sol.policy), 3), und, path, sol)
+    assert [v[:2] for v in out.values()] == [(31, 31.0), (22, 23.2), (37, 37.0), (24, 24.456)]
+    n95, _, _, p95, sol95 = out[(1.0, 0.0), 0.95]
+    cells = grid.cells[p95]
+    assert np.all(cells[:13, 0] == 0) and cells[12, 1] == 12 and cells[13, 0] == 1  # 12 right
+    diag = np.isin(sol95.policy[p95[:-1]], [4, 5, 6, 7])
+    assert diag.sum() == 7 and diag[-7:].all()  # 7 diagonal moves, all at the end
+    _, x95, s95, _, _ = out[(0.5, 0.5), 0.95]
+    _, x99, s99, _, _ = out[(0.5, 0.5), 0.99]
+    assert 0.6 < x99 / x95 < 0.7  # "about two thirds of the steps"
+    assert -2.2 < s99[1] < -2.0  # "about -2 instead of 0"
+
+
+def test_convex_coverage_set():
+    _, mdp = model()
+    front = pareto_front(mdp, GAMMA)
+    assert (len(front), front.solved) == (8, 16)
+    iv = front.weight_intervals()
+    assert np.round(iv[0], 4).tolist() == [0.3507, 1.0]  # the safest route: more than half
+    assert np.round(iv[-1], 4).tolist() == [0.0, 0.026]  # the best path return: w < 0.03
+    assert np.ptp(front.values[:, 0]) < 0.5 and np.ptp(front.values[:, 1]) > 6
+
+
+def crossing() -> MOMDP:
+    """The crossing of section 5, as the notebook builds it."""
+    moves = {
+        (0, 0): (1, (-1.0, 0.0)),
+        (0, 1): (2, (-1.0, 0.0)),
+        (1, 0): (3, (-1.0, -4.0)),
+        (1, 1): (3, (-4.0, 0.0)),
+        (2, 0): (3, (-2.0, -3.0)),
+        (2, 1): (3, (-5.0, -3.0)),
+    }
+    P, R = np.zeros((4, 2, 4)), np.zeros((4, 2, 2))
+    for (s, a), (t, r) in moves.items():
+        P[s, a, t], R[s, a] = 1.0, r
+    P[3, :, 3] = 1.0
+    return MOMDP(P, R, np.array([False, False, False, True]), 0, objectives=("path", "safety"))
+
+
+def route_values(gamma=GAMMA) -> dict[str, np.ndarray]:
+    m = crossing()
+    routes = {"ford": (0, 0), "around": (0, 1), "edge": (1, 0), "turn back": (1, 1)}
+    return {
+        k: m.start_distribution @ policy_evaluation(m, np.array([a0, ab, ab, 0]), gamma)
+        for k, (a0, ab) in routes.items()
+    }
+
+
+def test_crossing_fronts():
+    m = crossing()
+    v = route_values()
+    g = GAMMA
+    # By hand: the first move's reward plus gamma times the second's.
+    expected = {
+        "ford": (-1 - g, -4 * g),
+        "around": (-1 - 4 * g, 0.0),
+        "edge": (-1 - 2 * g, -3 * g),
+        "turn back": (-1 - 5 * g, -3 * g),
+    }
+    for k, e in expected.items():
+        assert np.allclose(v[k], e)
+    policies = [np.array([*p, 0]) for p in itertools.product((0, 1), repeat=3)]
+    vals = np.unique(
+        np.round([m.start_distribution @ policy_evaluation(m, p, g) for p in policies], 12), axis=0
+    )
+    assert len(policies) == 8 and len(vals) == 4
+    pareto = [x for x in vals if not any(np.all(u >= x) and np.any(u > x) for u in vals)]
+    assert len(pareto) == 3
+    ccs = pareto_front(m, g)
+    assert len(ccs) == 2
+    assert sorted(map(tuple, np.round(ccs.values, 9))) == sorted(
+        map(tuple, np.round([v["ford"], v["around"]], 9))
+    )
+    # The edge route lies strictly below the ford-around segment: smallest gap at w = 3/7.
+    w = 3 / 7
+    line = (1 - w) * v["ford"][0] + w * v["ford"][1]
+    assert line == pytest.approx((1 - w) * v["around"][0] + w * v["around"][1])
+    gap = line - ((1 - w) * v["edge"][0] + w * v["edge"][1])
+    assert gap == pytest.approx(g / 7)  # (-4 - 16 g) / 7 against (-4 - 17 g) / 7: "about 0.14"
+    ws = np.linspace(0, 1, 201)
+    grid_gap = np.maximum(
+        (1 - ws) * v["ford"][0] + ws * v["ford"][1], (1 - ws) * v["around"][0] + ws * v["around"][1]
+    ) - ((1 - ws) * v["edge"][0] + ws * v["edge"][1])
+    assert (round(float(grid_gap.min()), 3), ws[np.argmin(grid_gap)]) == (0.142, 0.425)
+    assert not any(value_iteration(m, (1 - x, x), g).policy[0] == 1 for x in ws)
+
+
+def test_crossing_mixture_and_chebyshev():
+    v = route_values()
+    mix = 2 / 3 * v["ford"] + 1 / 3 * v["around"]
+    assert np.round(mix, 3).tolist() == [-2.9, -2.533]
+    z = np.max(list(v.values()), axis=0)
+    cheb = {k: round(float(np.max(np.array([0.6, 0.4]) * np.abs(z - x))), 3) for k, x in v.items()}
+    assert cheb == {"ford": 1.52, "around": 1.71, "edge": 1.14, "turn back": 2.28}
+
+
+def test_learned_point_seed0():
+    _, mdp = model()
+    w = np.array([0.5, 0.5])
+    learned = train(mdp, weights=w, strategy="softmax", episodes=1000, seed=0)
+    v = mdp.start_distribution @ policy_evaluation(mdp, learned.policy, GAMMA)
+    assert np.round(v, 4).tolist() == [-17.1433, 0.0]  # on the CCS point for (0.5, 0.5)
