@@ -245,6 +245,10 @@ def test_tau_decays_seed0():
     first = {k: round(float(c[:, :200].mean()), 1) for k, c in curves.items()}
     last = {k: round(float(c[:, -200:].mean()), 2) for k, c in curves.items()}
     assert first == {"fast": 348.9, "slow": 467.8}
+    # "the fast decay sits at its floor from episode 263 on, the slow one is below 0.02 in
+    # all of the last 200"
+    assert int(np.flatnonzero(fast.tau.values(1000) == 0.005)[0]) == 263
+    assert slow.tau.values(1000)[-200:].max() < 0.02
     assert last == {"fast": 37.32, "slow": 37.31}  # "not longer late ones"
 
 
@@ -288,6 +292,8 @@ def test_random_walk_seed0():
     assert 7 < steps["random"] / steps["softmax"] < 8  # "more than seven times the steps"
     walk_steps = np.mean([r.steps.mean() for r in runs(0, "random")])
     assert round(float(walk_steps)) == 940
+    capped = np.mean([r.steps == 1000 for r in runs(0, "random")])
+    assert round(float(capped), 2) == 0.85  # "they mostly run into the 1000-step cap"
     budget = int(round(steps["softmax"] / walk_steps))
     assert budget == 135
     short = runs(0, "random", episodes=budget)
