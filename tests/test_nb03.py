@@ -266,6 +266,21 @@ def test_coverage_seed0():
     assert cov == {"epsilon-greedy": 0.852, "adaptive-epsilon": 0.915, "softmax": 0.925}
 
 
+def test_early_coverage_seed0():
+    """Section 6's early view: the first 200 episodes, which are those of the full runs."""
+    _, mdp, _, _ = model()
+    early = {k: runs(0, k, episodes=200) for k in STRATEGIES}
+    for k in STRATEGIES:
+        for short, full in zip(early[k], runs(0, k)):
+            assert np.array_equal(short.steps, full.steps[:200])
+    cov = {
+        k: round(float(coverage(np.stack([r.visits for r in rs]), 100).mean()), 3)
+        for k, rs in early.items()
+    }
+    assert cov == {"epsilon-greedy": 0.704, "adaptive-epsilon": 0.853, "softmax": 0.882}
+    assert 0.02 < cov["softmax"] - cov["adaptive-epsilon"] < 0.04  # "by about 3 % of the cells"
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", [0, 3, 7])
 def test_coverage_claims(seed):
@@ -277,6 +292,11 @@ def test_coverage_claims(seed):
     assert np.all(mean["softmax"] >= mean["epsilon-greedy"])  # at every n
     at100 = {k: m[np.searchsorted(ns, 100)] for k, m in mean.items()}
     assert max(at100, key=at100.get) == "softmax"
+    early = {
+        k: coverage(np.stack([r.visits for r in runs(seed, k, 200)]), 100).mean()
+        for k in STRATEGIES
+    }
+    assert max(early, key=early.get) == "softmax"
 
 
 def test_random_walk_seed0():
