@@ -257,7 +257,7 @@ def test_coverage_seed0():
     cells = model()[3]
     for k, v in visits.items():
         steps = sum(r.steps.sum() for r in runs(0, k))
-        assert v.sum() == steps  # one visit per step taken
+        assert v.sum() == 5 * 1000 + steps  # each episode's start, then one per step
         assert np.all(coverage(v, 1) == 1)  # every reachable cell, in every run
     fewest = {k: int(v[:, cells].min()) for k, v in visits.items()}
     assert fewest == {"epsilon-greedy": 47, "adaptive-epsilon": 60, "softmax": 51}
