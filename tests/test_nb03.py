@@ -19,8 +19,11 @@ import numpy as np
 import pytest
 
 from mqteach import maps, policy_evaluation, value_iteration
-from mqteach.experiment import SETTLE_TOL, expected_steps, policy_agreement, run_seeds
+from mqteach.claims import SETTLE_TOL
+from mqteach.experiment import run_seeds
 from mqteach.learner import train
+from mqteach.measures import expected_steps
+from mqteach.metrics import policy_agreement, visit_coverage
 from mqteach.schedules import ExponentialDecay
 from mqteach.strategies import DEFAULT_ADAPTIVE_EPSILON, EpsilonGreedy, Softmax
 
@@ -189,8 +192,12 @@ def runs(seed: int, strategy: str, episodes: int = 1000, n_runs: int = 5):
 
 
 def coverage(visits: np.ndarray, n) -> np.ndarray:
+    """(..., len(n)), as the notebook computes it (with an independent check of one n)."""
     cells = model()[3]
-    return (visits[..., cells, None] >= np.atleast_1d(n)).mean(axis=-2)
+    out = (visits[..., cells, None] >= np.atleast_1d(n)).mean(axis=-2)
+    first = np.atleast_1d(n)[0]
+    assert np.allclose(out[..., 0], visit_coverage(visits, cells, at_least=int(first)))
+    return out
 
 
 def right(results) -> np.ndarray:

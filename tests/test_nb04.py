@@ -12,9 +12,10 @@ import numpy as np
 import pytest
 from test_nb03 import ROOT, check_assignment_source, questions
 
-from mqteach import MOMDP, maps, most_likely_path, pareto_front, policy_evaluation, value_iteration
-from mqteach.experiment import expected_steps
+from mqteach import maps, most_likely_path, pareto_front, policy_evaluation, value_iteration
 from mqteach.learner import train
+from mqteach.measures import expected_steps
+from mqteach.pareto import deterministic_front, policy_values
 
 NAME = "04_weights_and_tradeoffs"
 GAMMA = 0.95
@@ -105,21 +106,9 @@ def test_convex_coverage_set():
     assert np.ptp(front.values[:, 0]) < 0.5 and np.ptp(front.values[:, 1]) > 6
 
 
-def crossing() -> MOMDP:
-    """The crossing of section 5, as the notebook builds it."""
-    moves = {
-        (0, 0): (1, (-1.0, 0.0)),
-        (0, 1): (2, (-1.0, 0.0)),
-        (1, 0): (3, (-1.0, -4.0)),
-        (1, 1): (3, (-4.0, 0.0)),
-        (2, 0): (3, (-2.0, -3.0)),
-        (2, 1): (3, (-5.0, -3.0)),
-    }
-    P, R = np.zeros((4, 2, 4)), np.zeros((4, 2, 2))
-    for (s, a), (t, r) in moves.items():
-        P[s, a, t], R[s, a] = 1.0, r
-    P[3, :, 3] = 1.0
-    return MOMDP(P, R, np.array([False, False, False, True]), 0, objectives=("path", "safety"))
+def crossing():
+    """The crossing of section 5 (maps.concave_front)."""
+    return maps.concave_front()
 
 
 def route_values(gamma=GAMMA) -> dict[str, np.ndarray]:
@@ -153,6 +142,11 @@ def test_crossing_fronts():
     assert len(pareto) == 3
     ccs = pareto_front(m, g)
     assert len(ccs) == 2
+    # The library's enumeration agrees: 8 policies, 3 on the front, "edge" found by no weight.
+    all_values, _ = policy_values(m, g)
+    front = deterministic_front(m, g)
+    assert len(all_values) == 8 and len(front) == 3
+    assert np.allclose(front.values[~front.supported], [v["edge"]])
     assert sorted(map(tuple, np.round(ccs.values, 9))) == sorted(
         map(tuple, np.round([v["ford"], v["around"]], 9))
     )
