@@ -17,13 +17,13 @@ that measurement). The thresholds are the project's reading of the paper's words
 * "explores more", measured a second way when the runs recorded their visits
   (``run_experiment(..., record_visits=True)``): a larger share of the reachable
   non-goal cells visited at least :data:`mqteach.summary.COVERAGE_VISITS` times
-  during training (``StrategySummary.coverage``). Visits are counted over the whole
-  run, but the late, nearly greedy episodes follow one path, so the share is made by
-  the early episodes. Measured on the default map (10 runs, root seeds 0 and 1, 50,
-  100, 200 and 1000 episodes), every strategy visits every such cell at least 5
-  times: optimistic initial values (Q = 0 against negative returns) send even
-  epsilon = 0.1 everywhere, so coverage cannot separate the strategies there, and
-  the claim, which needs softmax strictly ahead, does not hold on this measure.
+  during training (``StrategySummary.coverage``, notebook 03's coverage(100)). Visits
+  are counted over the whole run, but the late, nearly greedy episodes follow one
+  path, so the share is made by the early episodes. Measured on the default map (10
+  runs x 1000 episodes, root seeds 0 to 5): softmax 92.4-92.7 %, adaptive epsilon
+  91.4-91.9 %, fixed epsilon 85.1-85.3 % of the cells; at 5 or 20 visits every
+  strategy covers every cell (optimistic Q = 0 sends even epsilon = 0.1 everywhere),
+  which is why the threshold is 100.
 
 The windows are the ones measured (``StrategySummary.window``, at most the run's
 length) and every description names them, so a short run never reports "the last

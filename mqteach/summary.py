@@ -33,7 +33,10 @@ if TYPE_CHECKING:
     from .learner import TrainResult
 
 LAST = 200  # the paper's Figure 3(b) zooms on the last 200 episodes
-COVERAGE_VISITS = 5  # a cell counts as explored after this many visits (project's choice)
+# A cell counts as explored after this many visits during training (notebook 03's n):
+# on the default map every strategy visits every reachable cell 20 times or more
+# (optimistic Q = 0), so fewer visits cannot tell strategies apart; at 100 they part.
+COVERAGE_VISITS = 100
 
 
 @dataclass(frozen=True, eq=False)

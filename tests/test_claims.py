@@ -7,7 +7,7 @@ from dataclasses import asdict, replace
 import pytest
 
 from mqteach import claims as C
-from mqteach.experiment import StrategySummary, run_experiment
+from mqteach.experiment import COVERAGE_VISITS, StrategySummary, run_experiment
 
 
 def row(name, **kw) -> StrategySummary:
@@ -58,8 +58,8 @@ def test_exploration_is_also_judged_on_coverage_when_visits_were_recorded():
     steps, coverage = early(rows(0.9, 0.8, 0.7))
     assert steps.holds and coverage.holds
     assert coverage.measured == (
-        "cells visited >= 5 times in training: softmax 90.0%, epsilon-greedy 70.0%, "
-        "adaptive-epsilon 80.0%"
+        f"cells visited >= {COVERAGE_VISITS} times in training: softmax 90.0%, "
+        "epsilon-greedy 70.0%, adaptive-epsilon 80.0%"
     )
     assert not early(rows(0.8, 0.8, 0.7))[1].holds  # a tie is not "more"
     assert not early(rows(0.7, 0.8, 0.6))[1].holds
@@ -69,7 +69,7 @@ def test_exploration_is_also_judged_on_coverage_when_visits_were_recorded():
     partial = dict(rows(0.9, 0.8, 0.7), softmax=row("softmax"))
     assert len(early(partial)) == 1
     md = C.claims_markdown(rows(0.9, 0.8, 0.7))
-    assert "| cells visited >= 5 times |" in md and "| 90.0% |" in md
+    assert f"| cells visited >= {COVERAGE_VISITS} times |" in md and "| 90.0% |" in md
     assert "cells visited" not in C.claims_markdown(partial).split("\n")[0]
 
 

@@ -404,7 +404,8 @@ def test_record_visits_reaches_the_summary_and_the_claims():
         expected = np.mean([visit_coverage(r.visits, ex.cells, COVERAGE_VISITS) for r in runs])
         assert rows[name].coverage == pytest.approx(expected)
     claims = [c for c in ex.claims() if c.claim == "softmax explores more early"]
-    assert len(claims) == 2 and claims[1].measured.startswith("cells visited >= 5 times")
-    assert "cells visited >= 5 times |" in ex.claims_markdown()
+    text = f"cells visited >= {COVERAGE_VISITS} times"
+    assert len(claims) == 2 and claims[1].measured.startswith(text)
+    assert f"{text} |" in ex.claims_markdown()
     plain = run_experiment(runs=1, episodes=5, progress=False)
     assert plain.results["softmax"][0].visits is None and plain.summary()[0].coverage is None
