@@ -6,6 +6,8 @@
   policy reroute.
 * :class:`ExplorationLab`: strategy, epsilon, tau, alpha, gamma, episodes; retrain
   MQ-Learning and compare with the optimum.
+* :class:`AgentPlayer`: step, run or play MQ-Learning one vector TD update at a time
+  and watch the values fill in.
 
 Each is displayed as a notebook cell's value and works in JupyterLab and Voila;
 each exposes the numbers it shows as attributes, so cells and tests can assert on
@@ -14,8 +16,9 @@ them. Importing this package imports ipywidgets and matplotlib.
 
 from __future__ import annotations
 
+from .agent_player import AgentPlayer
 from .lab import ExplorationLab
 from .map_editor import MapEditor
 from .weights import WeightsExplorer
 
-__all__ = ["ExplorationLab", "MapEditor", "WeightsExplorer"]
+__all__ = ["AgentPlayer", "ExplorationLab", "MapEditor", "WeightsExplorer"]
