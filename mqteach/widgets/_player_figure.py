@@ -58,23 +58,27 @@ class PlayerFigure:
         width = 13.0 if grid is not None else 10.0
         self.plot = FigureImage(figsize=(width, 4.3), dpi=dpi)
         fig = self.plot.figure
+        # Fixed margins, not the constrained layout: its solver and the extra draw it needs
+        # were half the time the player took to appear (the panels' text never changes).
+        fig.set_layout_engine("none")
+        margins = {"left": 0.045, "right": 0.985, "bottom": 0.12, "top": 0.92, "wspace": 0.3}
         if grid is not None:
-            ratios = [1, 1.2, 1.3]
+            ratios = [1, 1.25, 1.25]
             self.ax_map, self.ax_values, self.ax_curve = fig.subplots(
-                1, 3, gridspec_kw={"width_ratios": ratios}
+                1, 3, gridspec_kw={"width_ratios": ratios, **margins}
             )
             self._build_grid()
         else:
             self.ax_map = None
-            self.ax_values, self.ax_curve = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1, 1]})
+            self.ax_values, self.ax_curve = fig.subplots(
+                1, 2, gridspec_kw={"width_ratios": [1, 1], **margins, "left": 0.07}
+            )
             self._build_table()
         self._build_curve()
         titles = ("the robot (this episode's trail)", TITLE, "steps per episode")
         for ax, title in zip((self.ax_map, self.ax_values, self.ax_curve), titles, strict=True):
             if ax is not None:
                 ax.set_title(title if ax is not self.ax_values or self.grid else TABLE, fontsize=9)
-        fig.get_layout_engine().set(w_pad=0.06, wspace=0.04)
-        self.plot.layout_once()
         self.plot.freeze(self._dynamic())
 
     # --------------------------------------------------------------- building
@@ -97,7 +101,7 @@ class PlayerFigure:
             cmap=cmap, vmin=-1.0, vmax=0.0, zorder=1, gid="sof",
         )  # fmt: skip
         self.colorbar = self.plot.figure.colorbar(
-            self.heat, ax=self.ax_values, shrink=0.8, label="max_a SOF(Q(s, a))"
+            self.heat, ax=self.ax_values, shrink=0.8, label="SOF"
         )
         plotting.plot_policy(grid, np.zeros(grid.n_states, dtype=np.int64), ax=self.ax_values)
         self.arrows = find(self.ax_values, "policy")

@@ -18,6 +18,7 @@ it and a test can drive it without a browser.
 from __future__ import annotations
 
 import asyncio
+import threading
 from collections import deque
 
 import numpy as np
@@ -117,6 +118,9 @@ class AgentPlayer(LiveWidget):
         )
         self.widget.add_class("mqteach-agent-player")
         self._debouncer.run_now()
+        # The first step of a fresh kernel loads the compiled loop (about a second); do it
+        # now, on a throwaway agent in the background, while the page is still loading.
+        threading.Thread(target=self._warm_up, name="mqteach-warm-up", daemon=True).start()
 
     # ---------------------------------------------------------------- state
     @property
@@ -198,6 +202,14 @@ class AgentPlayer(LiveWidget):
         self._trail: list[int] = []
         self._updates = 0
         self._q_init = float(self.agent.config.q_init)
+
+    def _warm_up(self) -> None:
+        from ..agent import Agent
+
+        try:
+            Agent(self.mdp, **self._settings).step()
+        except Exception:  # noqa: BLE001 - a failing step fails again, visibly, when pressed
+            pass
 
     def _one_step(self) -> Update:
         agent = self.agent
