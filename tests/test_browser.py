@@ -1,8 +1,8 @@
-"""Notebooks 03 and 04 in a real browser: JupyterLab and Voila in headless Chromium.
+"""Notebooks 03, 04 and the demo in a real browser: JupyterLab and Voila in headless Chromium.
 
-Each test opens a notebook, runs it, moves a control of a widget with the keyboard and
-asserts that the picture changed (the ``<img>`` source) and that the number shown is
-the one the library computes for the new setting. Latencies (key press to redrawn
+Each test opens a notebook, runs it, moves a control of a widget with the keyboard (or
+presses its button) and asserts that the picture changed (the ``<img>`` source) and that
+the number shown is the one the library computes for the new setting. Latencies (key press to redrawn
 picture) are measured in the page and written to ``tests/_artifacts/browser_latency.json``
 (they are reported, not asserted: speed targets belong to benchmarks). On failure a
 screenshot goes to ``tests/_artifacts/``.
@@ -42,7 +42,7 @@ pytestmark = pytest.mark.xdist_group("browser")
 
 ROOT = Path(__file__).resolve().parents[1]
 ARTIFACTS = ROOT / "tests" / "_artifacts"
-NOTEBOOKS = ("03_exploration.ipynb", "04_weights_and_tradeoffs.ipynb")
+NOTEBOOKS = ("03_exploration.ipynb", "04_weights_and_tradeoffs.ipynb", "demo.ipynb")
 LATENCIES: dict[str, list[float]] = {}
 BOOT_TIMEOUT = 90  # seconds for a server to answer
 RUN_TIMEOUT = 240_000  # ms for a notebook to run through in the page
@@ -401,6 +401,102 @@ def check_map_editor(page) -> None:
     )
 
 
+PLAYER = ".mqteach-agent-player"
+
+
+def player_reference(episodes: int = 1) -> np.ndarray:
+    """Steps per episode of the demo's player (its defaults, seed 0), from ``train``."""
+    r = train(mqteach.maps.wei_ni_2019(), weights=(0.5, 0.5), strategy="epsilon-greedy",
+              alpha=0.5, gamma=0.95, seed=0, episodes=episodes)  # fmt: skip
+    return r.steps
+
+
+def press_and_watch(page, button: str) -> dict:
+    """Press the player's ``button``; wait until its picture and its printed transition
+    changed; return the seconds from the press to each change."""
+    page.evaluate(
+        """(root) => {
+            const el = document.querySelector(root);
+            const img = el.querySelector('img.mqteach-plot');
+            const tr = el.querySelector('.mqteach-transition');
+            const m = window.__mq = {t0: performance.now(), tImg: null, tTr: null,
+                                     src: img.src, tr: tr.textContent};
+            new MutationObserver(() => {
+                if (m.tImg === null && img.src !== m.src) m.tImg = performance.now();
+            }).observe(img, {attributes: true});
+            new MutationObserver(() => {
+                if (m.tTr === null && tr.textContent !== m.tr) m.tTr = performance.now();
+            }).observe(tr, {subtree: true, childList: true, characterData: true});
+        }""",
+        PLAYER,
+    )
+    page.locator(f"{PLAYER} {button}").click()
+    page.wait_for_function("() => window.__mq.tImg !== null && window.__mq.tTr !== null")
+    m = page.evaluate("() => window.__mq")
+    return {"image": (m["tImg"] - m["t0"]) / 1000, "text": (m["tTr"] - m["t0"]) / 1000}
+
+
+def shown_updates(page) -> int:
+    return int(page.locator(f"{PLAYER} .mqteach-start-value .mqteach-number").inner_text())
+
+
+def check_agent_player(page, where: str) -> None:
+    """Step: the picture and the printed update change, one update is counted; episode:
+    the episode ends after as many steps as ``train`` takes; play/pause: it keeps
+    stepping in the kernel's loop, then stops."""
+    transition = page.locator(f"{PLAYER} .mqteach-transition")
+    transition.get_by_text("no step yet").wait_for(timeout=RUN_TIMEOUT)
+    times = []
+    for n in (1, 2, 3):
+        times.append(press_and_watch(page, ".mqteach-step")["image"])
+        assert shown_updates(page) == n
+        text = transition.inner_text()
+        assert f"episode 1, step {n}" in text and "a* = argmax_a' SOF(Q(s', a'))" in text
+        assert "δ = y − Q(s, a)" in text
+    LATENCIES[f"{where}: player step -> redrawn plot"] = times
+    first = int(player_reference(1)[0])
+    press_and_watch(page, ".mqteach-episode")
+    assert shown_updates(page) == first  # the episode's steps are train's, to the step
+    readout = page.locator(f"{PLAYER} .mqteach-readout").inner_text()
+    assert f"the last took {first} steps" in readout
+    play = page.locator(f"{PLAYER} .mqteach-play")
+    play.click()
+    page.wait_for_function(
+        """([sel, n]) => parseInt(document.querySelector(sel).textContent) > n + 20""",
+        arg=[f"{PLAYER} .mqteach-start-value .mqteach-number", first],
+    )
+    play.click()  # pause
+    page.wait_for_function(
+        "(sel) => document.querySelector(sel).textContent.trim() === 'play'",
+        arg=f"{PLAYER} .mqteach-play",
+    )
+    time.sleep(0.5)  # a paused player no longer steps
+    paused = shown_updates(page)
+    time.sleep(0.5)
+    assert shown_updates(page) == paused
+
+
+def check_drift_player(page) -> None:
+    """Run builds the side-by-side animation; its player's frames change on 'next'."""
+    root = ".mqteach-drift-side-by-side"
+    page.locator(f"{root} .mqteach-drift-run").click()
+    frame = page.locator(f"{root} .mqteach-drift-output .animation img")
+    frame.wait_for(timeout=RUN_TIMEOUT)
+    page.wait_for_function(
+        "(sel) => (document.querySelector(sel).src || '').startsWith('data:image/png')",
+        arg=f"{root} .mqteach-drift-output .animation img",
+    )
+    src = frame.get_attribute("src")
+    page.locator(f"{root} .mqteach-drift-output button[title='Next frame']").click()
+    page.wait_for_function(
+        "([sel, old]) => document.querySelector(sel).src !== old",
+        arg=[f"{root} .mqteach-drift-output .animation img", src],
+    )
+    assert "reached the goal" in page.locator(f"{root} .mqteach-message").inner_text() or (
+        "did not arrive" in page.locator(f"{root} .mqteach-message").inner_text()
+    )
+
+
 # -------------------------------------------------------------------- the tests
 @pytest.fixture()
 def lab(lab_server):
@@ -438,3 +534,24 @@ def test_notebook_03_in_voila(page, voila_server):
     with screenshot_on_failure(page, "notebook_03_voila"):
         open_in_voila(page, voila_server, "03_exploration.ipynb")
         check_exploration_lab(page, "Voila")
+
+
+def test_demo_in_voila(page, voila_server):
+    """The dashboard's first widget appears and answers (the benchmark holds the 5 s
+    target; this asserts only that it is not broken-slow), then the player and the
+    drift player work."""
+    with screenshot_on_failure(page, "demo_voila"):
+        t0 = time.monotonic()
+        open_in_voila(page, voila_server, "demo.ipynb")
+        page.locator(f"{PLAYER} .mqteach-step").wait_for(timeout=RUN_TIMEOUT)
+        first = time.monotonic() - t0
+        LATENCIES["Voila: demo request -> first widget"] = [first]
+        assert first < 30
+        check_agent_player(page, "Voila")
+        check_drift_player(page)
+
+
+def test_demo_in_jupyterlab(page, lab):
+    with screenshot_on_failure(page, "demo_jupyterlab"):
+        open_in_lab(page, lab, "demo.ipynb")
+        check_agent_player(page, "JupyterLab")
