@@ -206,8 +206,11 @@ def main(argv=None):
     parser.add_argument("--visits", type=int, default=3)
     parser.add_argument("voila_args", nargs="*", help="extra Voila options, after --")
     args = parser.parse_args(argv)
-    if not Path(CHROMIUM).exists():
-        sys.exit(f"{CHROMIUM} not found: apt-get install chromium (never `playwright install`)")
+    if not Path(CHROMIUM).exists():  # not a failure of the demo: say so and stop
+        print(
+            f"skipped: {CHROMIUM} not found (apt-get install chromium; never `playwright install`)"
+        )
+        return
     with tempfile.TemporaryDirectory() as tmp:
         floor = measure(args.visits, floor_notebook(Path(tmp)), args=args.voila_args)
     results = measure(args.visits, args=args.voila_args)

@@ -1,7 +1,7 @@
 """What Binder builds: a fresh virtual environment from exactly binder/'s files, on top
 of repo2docker's own base environment (its Jupyter packages, as pip constraints), in
-which `pip check` is clean, the compiled learner is cached by postBuild, and every
-notebook runs top to bottom."""
+which `pip check` is clean, the compiled learner is cached by postBuild, every
+notebook runs top to bottom, and Voila renders the demo dashboard."""
 
 from __future__ import annotations
 
@@ -140,3 +140,51 @@ def test_every_notebook_runs_in_the_binder_environment(binder_env, monkeypatch):
     assert notebooks
     for path in notebooks:
         execute(path, kernel_name=KERNEL)
+
+
+@pytest.mark.slow
+@pytest.mark.xdist_group("binder")
+def test_the_demo_renders_in_voila_in_the_binder_environment(binder_env, tmp_path, monkeypatch):
+    """Binder's demo link (voila/render/notebooks/demo.ipynb): Voila from the Binder
+    environment runs the dashboard without an error and serves its four widgets; with a
+    browser at hand, the agent player's step button answers."""
+    from test_browser import _free_port, _server
+
+    py, jupyter_path = binder_env
+    voila = py.parent / "voila"
+    assert voila.exists(), "voila is not installed in the Binder environment"
+    monkeypatch.delenv("PYTHONPATH", raising=False)  # mqteach from postBuild's install
+    monkeypatch.setenv("JUPYTER_PATH", str(jupyter_path))
+    monkeypatch.setenv("PATH", f"{py.parent}:{os.environ['PATH']}")
+    home = tmp_path / "home"
+    home.mkdir()
+    port, token = _free_port(), "binder-demo"
+    cmd = [str(voila), str(ROOT / "notebooks" / "demo.ipynb"), "--no-browser", f"--port={port}"]
+    cmd += ["--Voila.ip=127.0.0.1", f"--token={token}"]
+    url = f"http://127.0.0.1:{port}/?token={token}"
+    with _server(cmd, home, ROOT / "notebooks", url):
+        import urllib.request
+
+        with urllib.request.urlopen(url, timeout=300) as r:
+            page = r.read().decode()
+        views = page.count('"application/vnd.jupyter.widget-view+json"')
+        assert views >= 4, f"{views} widget views in the page"
+        for error in ("Traceback (most recent call last)", "ModuleNotFoundError", "ImportError"):
+            assert error not in page, f"the demo failed in Voila: {error}"
+        if shutil.which("chromium") is None:
+            return
+        playwright = pytest.importorskip("playwright.sync_api")
+        with playwright.sync_playwright() as p:
+            browser = p.chromium.launch(
+                executable_path=shutil.which("chromium"),
+                args=["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage"],
+            )
+            try:
+                tab = browser.new_page()
+                tab.goto(url, timeout=300_000)
+                step = tab.locator(".mqteach-agent-player .mqteach-step")
+                step.wait_for(timeout=120_000)
+                step.click()
+                tab.get_by_text("a* = argmax_a' SOF(Q(s', a'))").wait_for(timeout=60_000)
+            finally:
+                browser.close()
