@@ -1,10 +1,10 @@
-"""Problem data: the maps the notebooks use, with their references and known answers."""
+"""The grid maps the notebooks use, with their references and known answers."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from .gridworld import GridWorld
+from ..gridworld import GridWorld
 
 # Sutton and Barto (2018), Example 6.5, Windy Gridworld: 7 x 10, start (3, 0), goal (3, 7).
 WINDY_MAP = """
