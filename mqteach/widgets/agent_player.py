@@ -65,12 +65,12 @@ class AgentPlayer(LiveWidget):
     ):
         import ipywidgets as widgets
 
-        from .._checks import _show
+        from ..validation import short_repr
 
         self.grid, self.mdp = _model(model)
         if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
             raise ValueError(
-                f"seed must be an integer >= 0 (reset replays the run), got {_show(seed)}"
+                f"seed must be an integer >= 0 (reset replays the run), got {short_repr(seed)}"
             )
         self._settings = dict(
             weights=weights, strategy=strategy, alpha=alpha, gamma=gamma, seed=int(seed),
@@ -161,7 +161,7 @@ class AgentPlayer(LiveWidget):
     def step(self, n: int = 1) -> Update:
         """``n`` steps (one action and one vector TD update each); returns the last
         :class:`Update`. Raises RuntimeError when the run's episodes are all done."""
-        from .._checks import check_positive_int
+        from ..validation import check_positive_int
 
         for _ in range(check_positive_int("n", n)):
             last = self._one_step()

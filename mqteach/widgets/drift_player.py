@@ -45,17 +45,17 @@ class DriftSideBySide(LiveWidget):
     ):
         import ipywidgets as widgets
 
-        from .._checks import _show, check_positive_int
         from ..driftworld.currents import CURRENTS
         from ..driftworld.lineup import LEARNED, STATIC
+        from ..validation import check_positive_int, short_repr
 
         if current not in CURRENTS:
-            raise ValueError(f"current must be one of {CURRENTS}, got {_show(current)}")
+            raise ValueError(f"current must be one of {CURRENTS}, got {short_repr(current)}")
         allowed = (*STATIC, *LEARNED, "optimal")
         controllers = tuple(controllers) if not isinstance(controllers, str) else (controllers,)
         if not controllers or any(c not in allowed for c in controllers):
             raise ValueError(
-                f"controllers must be labels among {allowed}, got {_show(controllers)}"
+                f"controllers must be labels among {allowed}, got {short_repr(controllers)}"
             )
         self.current, self.controllers, self.seed = current, controllers, seed
         self.episodes = check_positive_int("episodes", episodes)
@@ -64,7 +64,7 @@ class DriftSideBySide(LiveWidget):
         lo, hi, step = STRENGTHS
         if not isinstance(strength, (int, float)) or not lo <= strength <= hi:
             raise ValueError(
-                f"strength must be a number in [{lo}, {hi}] m/s, got {_show(strength)}"
+                f"strength must be a number in [{lo}, {hi}] m/s, got {short_repr(strength)}"
             )
         self.strength = widgets.FloatSlider(
             value=float(strength), min=lo, max=hi, step=step, description="current (m/s)",
@@ -115,7 +115,7 @@ class DriftSideBySide(LiveWidget):
         ready = "shown" if change["new"] in self._built else "press run"
         self.message.value = message_html(f"{change['new']:g} m/s: {ready}")
         if change["new"] in self._built:
-            self._show(self._built[change["new"]])
+            self.short_repr(self._built[change["new"]])
 
     def _phase(self, i: int, text: str) -> None:
         # Widget updates go out at once, while the handler still runs: the page follows.
@@ -137,7 +137,7 @@ class DriftSideBySide(LiveWidget):
                 self.progress.layout.display = "none"
                 self.run_button.disabled = False
             self.seconds = time.perf_counter() - t0
-        self._show(self._built[strength])
+        self.short_repr(self._built[strength])
 
     def _build(self, strength: float):
         from ..driftworld import make_current
@@ -165,7 +165,7 @@ class DriftSideBySide(LiveWidget):
         self._phase(2, "drawing the frames")
         return anim, player(anim)
 
-    def _show(self, built) -> None:
+    def short_repr(self, built) -> None:
         from IPython.display import display
 
         self.anim, html = built
