@@ -85,10 +85,11 @@ def explain(agent, tr, before) -> Update:
         a_star, ties, q_star = -1, (), np.zeros_like(r)
         y = td_target(r, q_star, gamma, True)
     else:
-        ties = tuple(int(c) for c in np.flatnonzero(v_s2 == v_s2.max()))
-        targets = [td_target(r, q_s2[c], gamma) for c in ties]
-        miss = [np.abs(q_old + alpha * (y - q_old) - q_new).max() for y in targets]
+        tied = np.flatnonzero(v_s2 == v_s2.max())
+        targets = td_target(r, q_s2[tied], gamma)  # (ties, m): one target per candidate
+        miss = np.abs(q_old + alpha * (targets - q_old) - q_new).max(axis=1)
         i = int(np.argmin(miss))  # 0.0 for the drawn a* (and for any equivalent one)
+        ties = tuple(tied.tolist())
         a_star, y, q_star = ties[i], targets[i], q_s2[ties[i]].copy()
     return Update(
         tr.episode, tr.t, s, a, r, s2, a_star, ties, q_star, y, td_error(q_old, y), float(alpha),
