@@ -31,7 +31,7 @@ def press(page, button: str) -> None:
     )
 
 
-def main(episodes: int = 8) -> Path:
+def main(episodes: int = 24) -> Path:
     from playwright.sync_api import sync_playwright
 
     with voila_server(ROOT / "notebooks" / "demo.ipynb") as url, sync_playwright() as p:

@@ -30,6 +30,10 @@ from ._updates import Update, explain, snapshot, transition_html
 HISTORY = 20_000  # updates kept in ``history`` (the oldest are dropped)
 MAX_SPEED = 1000.0  # updates per second, the speed slider's top
 FPS = 4.0  # redraws per second while playing
+# The compiled loop is loaded once per process, by whichever comes first: a player's
+# background warm-up or a first step. The lock keeps the two from loading it at once.
+_LOADING = threading.Lock()
+_LOADED = threading.Event()
 
 
 class AgentPlayer(LiveWidget):
@@ -206,17 +210,27 @@ class AgentPlayer(LiveWidget):
     def _warm_up(self) -> None:
         from ..agent import Agent
 
-        try:
-            Agent(self.mdp, **self._settings).step()
-        except Exception:  # noqa: BLE001 - a failing step fails again, visibly, when pressed
-            pass
+        with _LOADING:
+            if _LOADED.is_set():
+                return
+            try:
+                Agent(self.mdp, **self._settings).step()
+            except Exception:  # noqa: BLE001 - a failing step fails again, visibly, when pressed
+                pass
+            finally:
+                _LOADED.set()
 
     def _one_step(self) -> Update:
         agent = self.agent
         if self.agent.state is None:
             self._trail = []
         before = snapshot(agent)
-        tr = agent.step()
+        if _LOADED.is_set():
+            tr = agent.step()
+        else:  # the first step in this process: not while a warm-up loads the loop
+            with _LOADING:
+                tr = agent.step()
+                _LOADED.set()
         update = explain(agent, tr, before)
         self._history.append(update)
         self._updates += 1
