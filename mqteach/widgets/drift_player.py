@@ -16,6 +16,12 @@ DRIFT_CONTROLLERS = ("A*", "softmax")
 STRENGTHS = (0.0, 3.0, 0.5)  # the slider: min, max, step (m/s)
 
 
+def _is_number(x) -> bool:
+    import numbers
+
+    return isinstance(x, numbers.Real) and not isinstance(x, bool)
+
+
 class DriftSideBySide(LiveWidget):
     """A current-strength slider and a *run* button for
     :func:`mqteach.driftworld.animate.side_by_side`.
@@ -62,7 +68,7 @@ class DriftSideBySide(LiveWidget):
         self.max_frames = check_positive_int("max_frames", max_frames, minimum=2)
         self.dpi = check_positive_int("dpi", dpi)
         lo, hi, step = STRENGTHS
-        if not isinstance(strength, (int, float)) or not lo <= strength <= hi:
+        if not _is_number(strength) or not lo <= strength <= hi:
             raise ValueError(
                 f"strength must be a number in [{lo}, {hi}] m/s, got {short_repr(strength)}"
             )
