@@ -11,6 +11,7 @@ from importlib import import_module
 
 from . import maps
 from .actions import ARROWS_8, MOVES_8, NAMES_8
+from .config import TrainConfig
 from .dp import DEFAULT_GAMMA, Solution, improper_states, policy_evaluation, value_iteration
 from .gridworld import GridWorld
 from .momdp import MOMDP, Outcomes
@@ -19,6 +20,22 @@ from .paths import most_likely_path
 from .registration import register_when_gymnasium_loads
 from .rewards import OBJECTIVES, safety_penalty
 
+# Below: the functions a student derives, the very lines the learner runs (Algorithm 1).
+# ``mqteach.sof`` is the function; its module's other names: ``from mqteach.sof import``.
+from .schedules import Constant, ExponentialDecay, LinearDecay, VisitCount
+from .selection import (
+    epsilon_greedy,
+    epsilon_greedy_probs,
+    greedy,
+    greedy_probs,
+    roulette,
+    roulette_probs,
+    softmax,
+    softmax_probs,
+)
+from .sof import sof
+from .td import td_update
+
 __version__ = "0.1.0"
 
 _LAZY = {
@@ -26,13 +43,22 @@ _LAZY = {
     "from_toy_text": "mqteach.toy_text",
     "train": "mqteach.learner",
     "TrainResult": "mqteach.learner",
+    "Agent": "mqteach.agent",
     "run_experiment": "mqteach.experiment",
+    "as_mdp": "mqteach.momdp",
+    "deterministic_front": "mqteach.pareto",
 }
 
 
-# Submodules with heavy imports (matplotlib, ipywidgets, gymnasium, numba, pymunk):
-# ``mqteach.plotting`` works without importing them at ``import mqteach``.
+# Submodules loaded on first use: those with heavy imports (matplotlib, ipywidgets,
+# gymnasium, numba, pymunk), and the measuring layer (exact measures, policy metrics,
+# run summaries, the paper's claims): ``mqteach.metrics`` works without an import.
 _LAZY_MODULES = {
+    "measures",
+    "metrics",
+    "summary",
+    "claims",
+    "reach",
     "plotting",
     "widgets",
     "env",
@@ -42,6 +68,8 @@ _LAZY_MODULES = {
     "driftworld",
     "baselines",
     "validation",
+    "kernel",
+    "agent",
 }
 
 # Gymnasium >= 1.0 reads no plugin entry points: gym.make's id is registered here, now
@@ -79,5 +107,28 @@ __all__ = [
     "value_iteration",
     "train",
     "TrainResult",
+    "TrainConfig",
+    "Agent",
     "run_experiment",
+    "as_mdp",
+    "deterministic_front",
+    "measures",
+    "metrics",
+    "summary",
+    "claims",
+    "reach",
+    "sof",
+    "td_update",
+    "greedy",
+    "epsilon_greedy",
+    "softmax",
+    "roulette",
+    "greedy_probs",
+    "epsilon_greedy_probs",
+    "softmax_probs",
+    "roulette_probs",
+    "Constant",
+    "LinearDecay",
+    "ExponentialDecay",
+    "VisitCount",
 ]

@@ -29,15 +29,15 @@ import importlib.util
 import sys
 import warnings
 
+from .config import DEFAULT_MAX_STEPS  # the step limit of training and of the env
+
 ENV_ID = "mqteach/DriftGrid-v0"
 
 
 def register_envs() -> None:
-    """Register :data:`ENV_ID` (once; a second call does nothing), with the learner's
-    step limit (:data:`mqteach.learner.DEFAULT_MAX_STEPS`) in the spec."""
+    """Register :data:`ENV_ID` (once; a second call does nothing), with training's step
+    limit (:data:`mqteach.config.DEFAULT_MAX_STEPS`) in the spec."""
     from gymnasium.envs.registration import register, registry
-
-    from .learner import DEFAULT_MAX_STEPS
 
     if ENV_ID in registry:
         return
@@ -93,4 +93,4 @@ class _AfterGymnasiumImport(importlib.abc.MetaPathFinder):
         return spec
 
 
-__all__ = ["ENV_ID", "register_envs", "register_when_gymnasium_loads"]
+__all__ = ["DEFAULT_MAX_STEPS", "ENV_ID", "register_envs", "register_when_gymnasium_loads"]

@@ -4,7 +4,6 @@ import subprocess
 import sys
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 import mqteach
@@ -30,6 +29,29 @@ def test_promised_names():
         assert getattr(mqteach, name) is not None
     assert callable(mqteach.GridWorld.from_ascii)
     assert callable(mqteach.maps.wei_ni_2019)
+
+
+def test_the_measuring_layer_is_exported_lazily():
+    from mqteach import claims, measures, metrics, momdp, pareto, reach, summary
+
+    for name, module in [
+        ("metrics", metrics), ("claims", claims), ("summary", summary),
+        ("measures", measures), ("reach", reach),
+    ]:  # fmt: skip
+        assert getattr(mqteach, name) is module and name in mqteach.__all__
+    assert (
+        mqteach.as_mdp is momdp.as_mdp and mqteach.deterministic_front is pareto.deterministic_front
+    )
+    assert callable(mqteach.metrics.policy_agreement) and mqteach.claims.PAPER_CLAIMS
+    code = (
+        "import sys, mqteach\n"
+        "print([m for m in ('metrics', 'claims', 'summary', 'measures', 'experiment')"
+        " if 'mqteach.' + m in sys.modules])\n"
+        "mqteach.summary\n"
+        "print('mqteach.summary' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split("\n")[:2] == ["[]", "True"], out.stdout
 
 
 def test_unknown_attribute_is_an_attribute_error():
@@ -184,26 +206,3 @@ def test_the_wheel_installs_exactly_one_top_level_package(tmp_path):
     entry_points = wheel.read("mqteach-0.1.0.dist-info/entry_points.txt")
     assert b"mqteach = mqteach.cli:main" in entry_points
     assert b"[gymnasium.envs]\nmqteach = mqteach.registration:register_envs" in entry_points
-
-
-def test_each_default_is_defined_once():
-    import inspect
-
-    from mqteach import learner, rewards
-    from mqteach.baselines import astar
-    from mqteach.baselines.plan import Plan
-    from mqteach.driftworld import cli as drift_cli
-    from mqteach.env import DriftGridEnv
-    from mqteach.experiment import run_experiment
-
-    w = rewards.DEFAULT_WEIGHTS
-    assert inspect.signature(astar).parameters["weights"].default is w
-    assert inspect.signature(run_experiment).parameters["weights"].default is w
-    assert tuple(Plan("A*", True, "", np.zeros((0, 2)), None, np.zeros(2), 0.0, 0).weights) == w
-    parser = __import__("argparse").ArgumentParser()
-    drift_cli.add_arguments(parser)
-    assert parser.get_default("weights") is w
-    # the learner's own copy (mqteach.config will read these) must agree meanwhile
-    assert tuple(learner.DEFAULT_WEIGHTS) == w
-    limit = inspect.signature(DriftGridEnv).parameters["max_episode_steps"].default
-    assert limit is learner.DEFAULT_MAX_STEPS

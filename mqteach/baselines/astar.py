@@ -47,9 +47,9 @@ import time
 import numpy as np
 
 from ..actions import move_length
+from ..config import DEFAULT_WEIGHTS
 from ..drift import land
 from ..gridworld import GridWorld
-from ..rewards import DEFAULT_WEIGHTS
 from ..validation import check_real, check_weights
 from .plan import Plan, grid_path_cost, unsolved
 

@@ -21,9 +21,8 @@ import importlib.util
 import sys
 
 from .. import argtypes
-from ..learner import DEFAULT_EPISODES
+from ..config import FIELDS
 from ..outputs import atomic_file
-from ..rewards import DEFAULT_WEIGHTS
 from ..validation import check_weights
 from .currents import CURRENTS
 from .evaluate import SUMMARY
@@ -38,7 +37,6 @@ MAX_STRENGTH = 5.0 * TOP_SPEED
 MAX_TIME_LIMIT = 3600.0  # s: an hour of simulated time, 72,000 steps of DT
 FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
 MAX_SEEDS = 10_000  # episodes per controller and strength: up to 1800 physics steps each
-MAX_EPISODES = 1_000_000  # training episodes of a learned policy (as mqteach reproduce)
 
 COLUMNS = ("strength", "controller", *SUMMARY)
 
@@ -70,20 +68,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help=f"controllers among {', '.join((*STATIC, *LEARNED, 'optimal'))} "
         f"(default: {' '.join(DEFAULT_LINEUP)})",
     )
-    parser.add_argument(
-        "--weights",
-        type=argtypes.nonnegative_real,
-        nargs=2,
-        default=DEFAULT_WEIGHTS,
-        metavar=("W_PATH", "W_SAFETY"),
-        help="objective weights, >= 0 and not both zero (normalised; default "
-        f"{' '.join(f'{w:g}' for w in DEFAULT_WEIGHTS)})",
-    )
+    weights = argtypes.option(FIELDS["weights"], "objective weights, each")
+    weights["help"] += "; not both zero, normalised"
+    parser.add_argument("--weights", nargs=2, metavar=("W_PATH", "W_SAFETY"), **weights)
     parser.add_argument(
         "--episodes",
-        type=argtypes.integer(1, MAX_EPISODES),
-        default=DEFAULT_EPISODES,
-        help=f"training episodes of learned policies, 1 to {MAX_EPISODES:,}",
+        **argtypes.option(
+            FIELDS["episodes"],
+            "training episodes of learned policies",
+            maximum=argtypes.MAX_EPISODES,
+        ),
     )
     parser.add_argument(
         "--time-limit",

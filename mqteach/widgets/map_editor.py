@@ -18,9 +18,9 @@ from ..dp import DEFAULT_GAMMA, value_iteration
 from ..gridworld import GridWorld
 from ..momdp import as_mdp
 from ..paths import most_likely_path
-from ..rewards import DEFAULT_WEIGHTS
 from ..validation import check_gamma, check_positive_int, check_probability
 from ._common import (
+    DEFAULT_SAFETY_WEIGHT,
     Debouncer,
     LiveWidget,
     SafetyWeight,
@@ -68,7 +68,7 @@ class MapEditor(SafetyWeight, LiveWidget):
     def __init__(
         self,
         grid: GridWorld | None = None,
-        safety_weight: float = DEFAULT_WEIGHTS[1],
+        safety_weight: float = DEFAULT_SAFETY_WEIGHT,
         gamma: float = DEFAULT_GAMMA,
         levels: int = 3,
         cell_px: int = 24,
