@@ -6,15 +6,25 @@
 * ``"replanning A*"``: :class:`ReplanningAStar`, replanning every 2 s.
 * a learned policy per strategy (``"softmax"``, ``"epsilon-greedy"``, ...): the
   greedy policy of ``mqteach.learner.train`` on the grid MDP whose drift matches the
-  current (:func:`~mqteach.driftworld.discretise.discretise`).
+  current (:func:`~mqteach.driftworld.discretise.discretise`). With
+  ``training_seeds`` one policy per strategy and training seed, labelled
+  ``"softmax (seed 3)"``: one Q-table is one draw, and a comparison of strategies
+  needs several (:func:`strategy_of` gives the strategy back from a label).
 * ``"optimal"``: the DP-optimal policy of that same grid MDP, the upper reference
   for any learned policy on it.
 
 Static plans do not depend on the current and are made once; the learned and
 optimal policies are made per strength (the MDP they solve changes with it).
+
+OMPL has wheels for some platforms only (Linux x86-64, macOS arm64).
+:func:`unavailable` says why a controller cannot be built here, and
+``Lineup(..., skip_unavailable=True)`` leaves such controllers out (their reasons
+in ``Lineup.left_out``) so that a comparison runs everywhere with the rest.
 """
 
 from __future__ import annotations
+
+from importlib import import_module
 
 from .._checks import _show, check_weights
 from .controllers import LearnedPolicy, PlanFollower, ReplanningAStar
@@ -25,6 +35,27 @@ from .robot import Robot
 STATIC = ("A*", "OMPL", "replanning A*")
 LEARNED = ("softmax", "epsilon-greedy", "adaptive-epsilon")
 DEFAULT_LINEUP = ("A*", "OMPL", "replanning A*", "softmax")
+# The module each optional controller needs (importing it loads its dependency).
+NEEDS = {"OMPL": "baselines.ompl_planners"}
+
+
+def unavailable(label: str) -> str | None:
+    """Why the controller ``label`` cannot be built here (one line), or None if it can.
+
+    Only ``"OMPL"`` can be unavailable: it needs the ``ompl`` wheel, which exists for
+    Linux x86-64 and macOS arm64 only (or fails to load)."""
+    module = NEEDS.get(label)
+    if module is None:
+        return None
+    try:
+        import_module(module)
+    except ImportError as exc:
+        cause = exc.__cause__ if exc.__cause__ is not None else exc
+        return (
+            f"the 'ompl' package cannot be imported here ({cause}); it has wheels for "
+            "Linux x86-64 and macOS arm64 only"
+        )
+    return None
 
 
 class Lineup:
@@ -36,11 +67,23 @@ class Lineup:
         include: labels among :data:`STATIC`, :data:`LEARNED` and ``"optimal"``.
         weights: (path, safety) weights for every planner and policy.
         episodes: training episodes of each learned policy; ``seed`` their seed
-            (and OMPL's).
+            (and OMPL's, and the current's phase when it is discretised).
+        training_seeds: None (one policy per strategy, trained with ``seed``), or
+            the training seeds: one policy per strategy and seed, labelled
+            ``"<strategy> (seed <s>)"``.
         robot: the Robot (its top speed sets the grid drift's probability).
         replan_every: s, the replanning period.
         ompl_planner, ompl_iterations: the OMPL planner and its iteration budget
             (None: the planner's default budget).
+        skip_unavailable: leave out the controllers that cannot be built here
+            (:func:`unavailable`: OMPL without its wheel) instead of failing when
+            they are built; ``left_out`` maps each one left out to the reason.
+
+    Attributes:
+        include: the entries built, in order (without those left out).
+        left_out: label -> why it was left out (empty unless ``skip_unavailable``).
+        trained: ``(label, strength)`` (or ``(label, strength, training seed)``) ->
+            the TrainResult or the DP Solution behind each policy.
     """
 
     def __init__(
@@ -55,6 +98,8 @@ class Lineup:
         replan_every: float = 2.0,
         ompl_planner: str = "RRTstar",
         ompl_iterations: int | None = None,
+        skip_unavailable: bool = False,
+        training_seeds=None,
     ):
         allowed = (*STATIC, *LEARNED, "optimal")
         include = tuple(include)
@@ -64,9 +109,30 @@ class Lineup:
                 f"include must list controllers among {list(allowed)}, got {_show(include)}"
             )
         make_current(current, world, 0.0)  # validate the name now
+        self.left_out: dict[str, str] = {}
+        if skip_unavailable:
+            for label in include:
+                why = unavailable(label)
+                if why is not None:
+                    self.left_out[label] = why
+            include = tuple(c for c in include if c not in self.left_out)
+            if not include:
+                raise ValueError(f"include holds no controller buildable here: {self.left_out}")
         self.world, self.current, self.include = world, current, include
         self.weights = tuple(check_weights(weights, 2))
         self.episodes, self.seed = episodes, seed
+        if training_seeds is not None:
+            try:
+                training_seeds = tuple(int(t) for t in training_seeds)
+            except (TypeError, ValueError):
+                raise TypeError(
+                    f"training_seeds must be None or a list of ints, got {_show(training_seeds)}"
+                ) from None
+            if not training_seeds or len(set(training_seeds)) != len(training_seeds):
+                raise ValueError(
+                    f"training_seeds must be distinct and at least one, got {training_seeds}"
+                )
+        self.training_seeds = training_seeds
         self.robot = Robot() if robot is None else robot
         self.replan_every = replan_every
         self.ompl_planner, self.ompl_iterations = ompl_planner, ompl_iterations
@@ -119,28 +185,53 @@ class Lineup:
             return out
         grid = self.grid_for(strength)
         for label in wanted:
-            key = (label, strength)
-            if key not in self.trained:
-                if label == "optimal":
-                    from ..dp import value_iteration
-
-                    self.trained[key] = value_iteration(grid.to_mdp(), self.weights)
-                else:
-                    from ..learner import train
-
-                    self.trained[key] = train(
-                        grid,
-                        weights=self.weights,
-                        strategy=label,
-                        episodes=self.episodes,
-                        seed=self.seed,
-                    )
-            out[label] = LearnedPolicy(
-                self.trained[key].Q, self.weights, world=self.world, label=label
-            )
+            if label == "optimal" or self.training_seeds is None:
+                runs = [((label, strength), self.seed, label)]
+            else:
+                runs = [
+                    ((label, strength, t), t, f"{label} (seed {t})") for t in self.training_seeds
+                ]
+            for key, seed, name in runs:
+                if key not in self.trained:
+                    self.trained[key] = self._solve(grid, label, seed)
+                out[name] = LearnedPolicy(
+                    self.trained[key].Q, self.weights, world=self.world, label=name
+                )
         return out
+
+    def _solve(self, grid, label: str, seed: int):
+        if label == "optimal":
+            from ..dp import value_iteration
+
+            return value_iteration(grid.to_mdp(), self.weights)
+        from ..learner import train
+
+        return train(grid, weights=self.weights, strategy=label, episodes=self.episodes, seed=seed)
 
     def __call__(self, strength: float) -> dict:
         static = self._static_controllers()
         learned = self.policies(float(strength))
-        return {label: static.get(label) or learned[label] for label in self.include}
+        out = {}
+        for label in self.include:
+            if label in static:
+                out[label] = static[label]
+            else:
+                out.update((k, c) for k, c in learned.items() if strategy_of(k) == label)
+        return out
+
+
+def strategy_of(label: str) -> str:
+    """The entry a controller's label belongs to: ``"softmax (seed 3)"`` -> ``"softmax"``
+    (a label without a training seed is returned as it is)."""
+    head, sep, tail = label.rpartition(" (seed ")
+    return head if sep and tail.endswith(")") and tail[:-1].lstrip("-").isdigit() else label
+
+
+def pooled(rows: list[dict]) -> list[dict]:
+    """Rows of :func:`~mqteach.driftworld.evaluate.evaluate` with each learned policy's
+    label replaced by its strategy (``"softmax (seed 3)"`` -> ``"softmax"``, kept as
+    ``"policy"``): :func:`~mqteach.driftworld.evaluate.summarise` then pools a strategy's
+    episodes over its training seeds."""
+    return [
+        {**r, "controller": strategy_of(r["controller"]), "policy": r["controller"]} for r in rows
+    ]
