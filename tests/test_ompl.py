@@ -9,9 +9,10 @@ import textwrap
 
 import numpy as np
 import pytest
+from conftest import case_id
 
 import mqteach
-from baselines.plan import continuous_path_cost
+from mqteach.baselines.plan import continuous_path_cost
 from mqteach.continuous import ContinuousWorld
 from mqteach.gridworld import GridWorld
 
@@ -64,11 +65,11 @@ def test_missing_wheel_gives_a_clear_import_error_and_astar_still_works():
         """
         import sys
         sys.modules["ompl"] = None  # as on Windows or Linux aarch64
-        import mqteach, baselines
-        from baselines import astar
+        import mqteach, mqteach.baselines
+        from mqteach.baselines import astar
         assert astar(mqteach.maps.wei_ni_2019()).solved
         try:
-            import baselines.ompl_planners
+            import mqteach.baselines.ompl_planners
         except ImportError as exc:
             print(exc)
         else:
@@ -77,13 +78,13 @@ def test_missing_wheel_gives_a_clear_import_error_and_astar_still_works():
     )
     assert proc.returncode == 0, proc.stderr
     assert "needs the 'ompl' package" in proc.stdout
-    assert "baselines.astar.astar" in proc.stdout
+    assert "mqteach.baselines.astar.astar" in proc.stdout
 
 
 @needs_ompl
 @pytest.mark.parametrize("planner", PLANNERS)
 def test_paths_are_valid_and_costed(world, planner):
-    from baselines.ompl_planners import plan_ompl
+    from mqteach.baselines.ompl_planners import plan_ompl
 
     plan = plan_ompl(world, planner=planner, iterations=SMALL[planner])
     assert plan.solved, plan.reason
@@ -104,7 +105,7 @@ def test_paths_are_valid_and_costed(world, planner):
 @needs_ompl
 @pytest.mark.parametrize("planner", PLANNERS)
 def test_same_seed_same_path_different_seed_different_path(world, planner):
-    from baselines.ompl_planners import plan_ompl
+    from mqteach.baselines.ompl_planners import plan_ompl
 
     a = plan_ompl(world, planner=planner, seed=3, iterations=SMALL[planner])
     b = plan_ompl(world, planner=planner, seed=3, iterations=SMALL[planner])
@@ -117,7 +118,7 @@ def test_same_seed_same_path_different_seed_different_path(world, planner):
 @needs_ompl
 def test_seed_zero_and_one_differ(world):
     # OMPL maps a seed of 0 to 1; plan_ompl passes seed + 1 so they stay distinct
-    from baselines.ompl_planners import plan_ompl
+    from mqteach.baselines.ompl_planners import plan_ompl
 
     a = plan_ompl(world, planner="RRTstar", seed=0, iterations=300)
     b = plan_ompl(world, planner="RRTstar", seed=1, iterations=300)
@@ -128,7 +129,7 @@ def test_seed_zero_and_one_differ(world):
 def test_in_process_planning_is_seeded_once_and_quiet_at_exit():
     code = """
         import mqteach
-        from baselines.ompl_planners import plan_ompl
+        from mqteach.baselines.ompl_planners import plan_ompl
         g = mqteach.maps.wei_ni_2019()
         first = plan_ompl(g, planner="RRTstar", seed=5, iterations=300, isolate=False)
         second = plan_ompl(g, planner="RRTstar", seed=5, iterations=300, isolate=False)
@@ -150,7 +151,7 @@ def test_isolated_planning_is_quiet():
     proc = run_python(
         """
         import mqteach
-        from baselines.ompl_planners import plan_ompl
+        from mqteach.baselines.ompl_planners import plan_ompl
         p = plan_ompl(mqteach.maps.wei_ni_2019(), planner="PRMstar", iterations=200)
         print(p.solved)
         """
@@ -160,7 +161,7 @@ def test_isolated_planning_is_quiet():
 
 @needs_ompl
 def test_danger_objectives_trade_length_for_safety(world):
-    from baselines.ompl_planners import plan_ompl
+    from mqteach.baselines.ompl_planners import plan_ompl
 
     length = plan_ompl(world, planner="RRTstar", objective="length", iterations=600)
     weighted = plan_ompl(world, planner="RRTstar", objective="weighted", iterations=600)
@@ -174,7 +175,7 @@ def test_danger_objectives_trade_length_for_safety(world):
 
 @needs_ompl
 def test_time_budget_is_not_reproducible(world):
-    from baselines.ompl_planners import plan_ompl
+    from mqteach.baselines.ompl_planners import plan_ompl
 
     plan = plan_ompl(world, planner="RRTstar", iterations=None, time_limit=0.2)
     assert plan.solved and plan.seed is None and "0.2 s" in plan.reason
@@ -186,7 +187,7 @@ def test_time_budget_is_not_reproducible(world):
 def test_safety_timeout_bounds_an_iteration_budget(world):
     import time
 
-    from baselines.ompl_planners import plan_ompl
+    from mqteach.baselines.ompl_planners import plan_ompl
 
     # a budget that would run for hours: the safety timeout stops it, best path kept
     t0 = time.perf_counter()
@@ -210,7 +211,7 @@ def test_safety_timeout_bounds_an_iteration_budget(world):
 
 @needs_ompl
 def test_the_isolated_process_always_has_a_timeout(world, monkeypatch):
-    import baselines.ompl_planners as op
+    import mqteach.baselines.ompl_planners as op
 
     seen = []
 
@@ -228,7 +229,7 @@ def test_the_isolated_process_always_has_a_timeout(world, monkeypatch):
 
 @needs_ompl
 def test_custom_start_and_goal(world):
-    from baselines.ompl_planners import plan_ompl
+    from mqteach.baselines.ompl_planners import plan_ompl
 
     plan = plan_ompl(world, planner="RRTConnect", start=(15.5, 2.5), goal=(3.5, 17.5))
     assert plan.solved
@@ -238,7 +239,7 @@ def test_custom_start_and_goal(world):
 
 @needs_ompl
 def test_no_path_within_the_budget_is_an_unsolved_plan():
-    from baselines.ompl_planners import plan_ompl
+    from mqteach.baselines.ompl_planners import plan_ompl
 
     grid = GridWorld.from_ascii(WALL_WITH_A_GAP)
     plan = plan_ompl(grid, planner="RRTConnect", iterations=3000, robot_radius=0.55)
@@ -253,36 +254,67 @@ def test_no_path_within_the_budget_is_an_unsolved_plan():
 
 @needs_ompl
 def test_plans_pickle():
-    from baselines.ompl_planners import plan_ompl
+    from mqteach.baselines.ompl_planners import plan_ompl
 
     plan = plan_ompl(mqteach.maps.wei_ni_2019(), planner="RRTConnect")
     again = pickle.loads(pickle.dumps(plan))
     np.testing.assert_array_equal(again.waypoints, plan.waypoints)
 
 
-@needs_ompl
-def test_bad_input(world):
-    from baselines.ompl_planners import plan_ompl
+OMPL_BAD = [
+    ({"start": (2.5, 2.5)}, ValueError, "start .* is in collision"),  # the block at rows 2-4
+    ({"goal": (19.9, 19.9)}, ValueError, "goal .* is in collision"),  # the disc crosses the wall
+    ({"start": "ab"}, TypeError, "start must be a metric"),
+    ({"start": (1.0,)}, TypeError, "start must be a metric"),
+    ({"goal": (float("nan"), 1.0)}, ValueError, "goal .* is in collision"),
+    ({"planner": "RRT*"}, ValueError, "planner must be one of"),
+    ({"planner": ["RRTstar"]}, ValueError, "planner must be one of"),
+    ({"planner": None}, ValueError, "planner must be one of"),
+    ({"objective": "safety"}, ValueError, "objective must be one of"),
+    ({"objective": "length", "weights": (1, 0)}, ValueError, "weights are only for"),
+    ({"objective": "weighted", "weights": (-1, 1)}, ValueError, "weights must be >= 0"),
+    ({"objective": "weighted", "weights": (0, 0)}, ValueError, "weights must not all be zero"),
+    ({"objective": "weighted", "weights": (True, False)}, TypeError, "weights"),
+    ({"objective": "weighted", "weights": "ab"}, TypeError, "weights"),
+    ({"planner": "PRMstar", "objective": "weighted"}, ValueError, "PRM\\* deadlocks"),
+    ({"seed": -1}, ValueError, "seed must be an integer in"),
+    ({"seed": 2**40}, ValueError, "seed must be an integer in"),
+    ({"seed": True}, TypeError, "seed"),
+    ({"seed": 1.5}, TypeError, "seed"),
+    ({"seed": "0"}, TypeError, "seed"),
+    ({"iterations": 0}, ValueError, "iterations"),
+    ({"iterations": True}, TypeError, "iterations"),
+    ({"iterations": 10.0}, TypeError, "iterations"),
+    ({"time_limit": 0}, ValueError, "time_limit"),
+    ({"time_limit": -1.0}, ValueError, "time_limit"),
+    ({"time_limit": float("inf")}, ValueError, "time_limit"),
+    ({"time_limit": float("nan")}, ValueError, "time_limit"),
+    ({"time_limit": "1"}, TypeError, "time_limit"),
+    ({"safety_timeout": 0}, ValueError, "safety_timeout"),
+    ({"safety_timeout": float("inf")}, ValueError, "safety_timeout"),
+    ({"robot_radius": -0.1}, ValueError, "robot_radius"),
+    ({"robot_radius": float("nan")}, ValueError, "robot_radius"),
+    ({"margin": True}, TypeError, "margin"),
+    ({"robot_radius": 5.0}, ValueError, "start .* is in collision"),
+    ({"simplify": "no"}, TypeError, "simplify must be True or False"),
+    ({"isolate": 1}, TypeError, "isolate must be True or False"),
+    ({"verbose": None}, TypeError, "verbose must be True or False"),
+]
 
-    with pytest.raises(ValueError, match="start .* is in collision"):
-        plan_ompl(world, start=(2.5, 2.5))  # inside the obstacle block at rows, cols 2-4
-    with pytest.raises(ValueError, match="goal .* is in collision"):
-        plan_ompl(world, goal=(19.9, 19.9))  # the disc crosses the border wall
-    with pytest.raises(ValueError, match="planner must be one of"):
-        plan_ompl(world, planner="RRT*")
-    with pytest.raises(ValueError, match="objective must be one of"):
-        plan_ompl(world, objective="safety")
-    with pytest.raises(ValueError, match="weights are only for objective='weighted'"):
-        plan_ompl(world, objective="length", weights=(1, 0))
-    with pytest.raises(ValueError, match="PRM\\* deadlocks"):
-        plan_ompl(world, planner="PRMstar", objective="weighted")
-    with pytest.raises(ValueError, match="seed"):
-        plan_ompl(world, seed=-1)
-    with pytest.raises(ValueError, match="iterations"):
-        plan_ompl(world, iterations=0)
-    with pytest.raises(ValueError, match="time_limit"):
-        plan_ompl(world, time_limit=0)
-    with pytest.raises(ValueError, match="robot_radius"):
-        plan_ompl(world, robot_radius=-0.1)
+
+@needs_ompl
+@pytest.mark.parametrize(("kwargs", "error", "match"), OMPL_BAD, ids=case_id)
+def test_bad_input(world, kwargs, error, match):
+    from mqteach.baselines.ompl_planners import plan_ompl
+
+    with pytest.raises(error, match=match):
+        plan_ompl(world, **kwargs)
+
+
+@needs_ompl
+@pytest.mark.parametrize("model", ["map", None, 3])
+def test_bad_world(model):
+    from mqteach.baselines.ompl_planners import plan_ompl
+
     with pytest.raises(TypeError, match="GridWorld or a ContinuousWorld"):
-        plan_ompl(world.grid.to_mdp())
+        plan_ompl(model)

@@ -10,10 +10,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import mqteach
-from baselines import Plan, astar
-from baselines.clearance import DiscChecker, point_rect_distance, segment_rect_distance
-from baselines.danger_field import DangerField, danger_raster
-from baselines.plan import continuous_path_cost, grid_path_cost, unsolved
+from mqteach.baselines import Plan, astar
+from mqteach.baselines.clearance import DiscChecker, point_rect_distance, segment_rect_distance
+from mqteach.baselines.danger_field import DangerField, danger_raster
+from mqteach.baselines.plan import continuous_path_cost, grid_path_cost, unsolved
 from mqteach.continuous import ContinuousWorld, Rect
 from mqteach.gridworld import GridWorld
 
@@ -38,6 +38,15 @@ def test_unsolved_plan_is_empty_with_nan_cost():
     assert not plan.solved and plan.reason == "why" and plan.iterations == 7
     assert plan.waypoints.shape == (0, 2) and np.isnan(plan.cost).all()
     assert "not solved: why" in repr(plan)
+
+
+def test_repr_is_one_short_line_whatever_the_reason():
+    reason = "no path to the goal within 3000 iterations or 2 s; " * 5
+    plan = unsolved("InformedRRTstar", reason, 123.456, 10**9)
+    text = repr(plan)
+    assert "\n" not in text and len(text) < 200 and plan.reason == reason
+    assert "not solved: no path to the goal within 3000 iterations or 2 s; no pat..., 0 w" in text
+    assert len(repr(astar(GRID))) < 200
 
 
 def test_grid_path_cost_sums_move_lengths_and_entered_penalties():

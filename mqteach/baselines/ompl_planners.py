@@ -9,10 +9,10 @@ The world is :class:`mqteach.continuous.ContinuousWorld` (x east, y south, metre
 the robot is a disc of radius ``robot_radius``; a state is valid when its clearance
 (distance to the nearest obstacle rectangle or border wall) exceeds
 ``robot_radius + margin``, and a motion when the whole straight segment keeps that
-clearance, checked exactly (:mod:`baselines.clearance`), so a plan never grazes a
+clearance, checked exactly (:mod:`mqteach.baselines.clearance`), so a plan never grazes a
 corner. The margin is room for a controller that follows the plan imperfectly.
 
-Objectives (the MDP's two, measured along the path; see :mod:`baselines.plan`):
+Objectives (the MDP's two, measured along the path; see :mod:`mqteach.baselines.plan`):
 
 - ``"length"``: path length (OMPL's C++ objective);
 - ``"danger"``: danger exposure only, ``(1/h) int danger ds`` (weights (0, 1)), with
@@ -61,14 +61,13 @@ Refused: PRM* with a danger objective (PRM* holds its graph lock while calling t
 Python objective, which needs the interpreter lock: a deadlock in OMPL 2.0).
 
 This module needs the ``ompl`` wheel (Linux x86-64, macOS arm64); elsewhere importing
-it raises ImportError, and :func:`baselines.astar.astar` still works.
+it raises ImportError, and :func:`mqteach.baselines.astar.astar` still works.
 """
 
 from __future__ import annotations
 
 import math
 import numbers
-import os
 import pickle
 import subprocess
 import sys
@@ -79,18 +78,17 @@ try:
     from ompl import base as _ompl_base  # noqa: F401  (the compiled extension must load)
 except ImportError as exc:
     raise ImportError(
-        "baselines.ompl_planners needs the 'ompl' package (pip install 'ompl>=2.0'), which "
+        "mqteach.baselines.ompl_planners needs the 'ompl' package (pip install 'ompl>=2.0'), which "
         "has wheels only for Linux x86-64 and macOS arm64 and is not importable here "
-        f"({exc}). Use the grid planner baselines.astar.astar instead; the rest of mqteach "
+        f"({exc}). Use the grid planner mqteach.baselines.astar.astar instead; the rest of mqteach "
         "does not need OMPL."
     ) from exc
 
 import numpy as np
 
-from mqteach._checks import _show, check_nonnegative, check_weights
-from mqteach.continuous import ContinuousWorld
-from mqteach.gridworld import GridWorld
-
+from ..continuous import ContinuousWorld
+from ..gridworld import GridWorld
+from ..validation import check_nonnegative, check_weights, short_repr
 from .danger_field import danger_raster
 from .plan import Plan, continuous_path_cost, unsolved
 
@@ -117,7 +115,7 @@ DEFAULT_MARGIN = 0.05
 SAFETY_TIMEOUT = 300.0  # s, the wall-clock limit of every call (module docstring)
 PROCESS_GRACE = 60.0  # s, allowed to the isolated process beyond its planner's limit
 GOAL_TOLERANCE = 1e-6  # in cells: plans end on the goal point itself
-_ROOT = Path(__file__).resolve().parents[1]
+_WORKER = Path(__file__).with_name("_ompl_solve.py")  # run as a script (its docstring)
 
 
 def plan_ompl(
@@ -160,11 +158,13 @@ def plan_ompl(
         isolate: plan in a fresh process (reproducible per call) or in this one.
         verbose: let OMPL log at Info level (default: silent).
 
-    Returns a :class:`~baselines.plan.Plan` (``cells`` None; ``cost`` measured by
-    :func:`baselines.plan.continuous_path_cost`). No path within the budget is a
+    Returns a :class:`~mqteach.baselines.plan.Plan` (``cells`` None; ``cost`` measured by
+    :func:`mqteach.baselines.plan.continuous_path_cost`). No path within the budget is a
     plan with ``solved=False`` and the reason. A start or goal whose disc touches an
     obstacle or the border is a ValueError.
     """
+    # Over 80 lines with its docstring (the reference of every argument); the checks and
+    # the reading of the answer are the helpers below.
     if isinstance(grid_or_world, GridWorld):
         world = ContinuousWorld.from_grid(grid_or_world)
     elif isinstance(grid_or_world, ContinuousWorld):
@@ -174,50 +174,16 @@ def plan_ompl(
             "grid_or_world must be a GridWorld or a ContinuousWorld, got "
             f"{type(grid_or_world).__name__}"
         )
-    if planner not in PLANNERS:
-        raise ValueError(f"planner must be one of {PLANNERS}, got {planner!r}")
-    if objective not in OBJECTIVES:
-        raise ValueError(f"objective must be one of {OBJECTIVES}, got {objective!r}")
-    if objective == "weighted":
-        w = check_weights((0.5, 0.5) if weights is None else weights, 2)
-    elif weights is not None:
-        raise ValueError(
-            f"weights are only for objective='weighted'; objective={objective!r} fixes "
-            f"them, got weights={_show(weights)}"
-        )
-    else:
-        w = np.array([1.0, 0.0]) if objective == "length" else np.array([0.0, 1.0])
-    if planner == "PRMstar" and w[1] > 0:
-        raise ValueError(
-            f"planner='PRMstar' works only with objective='length' (or weights (1, 0)), got "
-            f"objective={objective!r} with weights {w.tolist()}: PRM* deadlocks on a Python-"
-            "written objective in OMPL 2.0 (its graph lock against the interpreter lock); "
-            "use 'RRTstar', 'InformedRRTstar' or 'BITstar' for danger-aware plans"
-        )
-    if seed is not None and (
-        isinstance(seed, bool)
-        or not isinstance(seed, numbers.Integral)
-        or not 0 <= seed <= MAX_SEED
-    ):
-        raise ValueError(f"seed must be an integer in [0, {MAX_SEED}] or None, got {_show(seed)}")
-    if iterations is not None and (
-        isinstance(iterations, bool) or not isinstance(iterations, numbers.Integral)
-    ):
-        raise TypeError(f"iterations must be an integer >= 1 or None, got {_show(iterations)}")
-    if iterations is not None and iterations < 1:
-        raise ValueError(f"iterations must be an integer >= 1 or None, got {iterations!r}")
-    if time_limit is not None:
-        time_limit = check_nonnegative("time_limit", time_limit)
-        if time_limit == 0:
-            raise ValueError("time_limit must be > 0 seconds or None, got 0")
-    elif iterations is None:
-        defaults = DEFAULT_ITERATIONS_PYTHON_OBJECTIVE if w[1] > 0 else DEFAULT_ITERATIONS
-        iterations = defaults[planner]
-    safety_timeout = check_nonnegative("safety_timeout", safety_timeout)
-    if safety_timeout == 0 or not math.isfinite(safety_timeout):
-        raise ValueError(
-            f"safety_timeout must be a finite number of seconds > 0, got {safety_timeout!r}"
-        )
+    if not isinstance(planner, str) or planner not in PLANNERS:
+        raise ValueError(f"planner must be one of {PLANNERS}, got {short_repr(planner)}")
+    for flag, value in (("simplify", simplify), ("isolate", isolate), ("verbose", verbose)):
+        if not (isinstance(value, bool) or (flag == "simplify" and value is None)):
+            raise TypeError(f"{flag} must be True or False, got {short_repr(value)}")
+    w = _objective_weights(planner, objective, weights)
+    _check_seed(seed)
+    iterations, time_limit, safety_timeout = _check_budgets(
+        planner, w, iterations, time_limit, safety_timeout
+    )
     R = check_nonnegative("robot_radius", robot_radius) + check_nonnegative("margin", margin)
     start = _check_point(world, "start", world.start if start is None else start, R)
     goal = _check_point(world, "goal", world.goal if goal is None else goal, R)
@@ -255,6 +221,69 @@ def plan_ompl(
             objective=objective,
             weights=w,
         )
+    return _plan_of(answer, world, problem, objective, w)
+
+
+def _objective_weights(planner, objective, weights) -> np.ndarray:
+    """The normalised (w_path, w_safety) an objective optimises (module docstring)."""
+    if not isinstance(objective, str) or objective not in OBJECTIVES:
+        raise ValueError(f"objective must be one of {OBJECTIVES}, got {short_repr(objective)}")
+    if objective == "weighted":
+        w = check_weights((0.5, 0.5) if weights is None else weights, 2)
+    elif weights is not None:
+        raise ValueError(
+            f"weights are only for objective='weighted'; objective={objective!r} fixes "
+            f"them, got weights={short_repr(weights)}"
+        )
+    else:
+        w = np.array([1.0, 0.0]) if objective == "length" else np.array([0.0, 1.0])
+    if planner == "PRMstar" and w[1] > 0:
+        raise ValueError(
+            f"planner='PRMstar' works only with objective='length' (or weights (1, 0)), got "
+            f"objective={objective!r} with weights {w.tolist()}: PRM* deadlocks on a Python-"
+            "written objective in OMPL 2.0 (its graph lock against the interpreter lock); "
+            "use 'RRTstar', 'InformedRRTstar' or 'BITstar' for danger-aware plans"
+        )
+    return w
+
+
+def _check_seed(seed) -> None:
+    if seed is not None:
+        seed_ok = isinstance(seed, numbers.Integral) and not isinstance(seed, bool | np.bool_)
+        if not seed_ok or not 0 <= seed <= MAX_SEED:
+            raise (ValueError if seed_ok else TypeError)(
+                f"seed must be an integer in [0, {MAX_SEED}] or None, got {short_repr(seed)}"
+            )
+
+
+def _check_budgets(planner, w, iterations, time_limit, safety_timeout):
+    """``(iterations, time_limit, safety_timeout)`` checked, with the default budget."""
+    if iterations is not None and (
+        isinstance(iterations, bool) or not isinstance(iterations, numbers.Integral)
+    ):
+        raise TypeError(f"iterations must be an integer >= 1 or None, got {short_repr(iterations)}")
+    if iterations is not None and iterations < 1:
+        raise ValueError(f"iterations must be an integer >= 1 or None, got {iterations!r}")
+    if time_limit is not None:
+        time_limit = check_nonnegative("time_limit", time_limit)
+        if time_limit == 0:
+            raise ValueError("time_limit must be > 0 seconds or None, got 0")
+    elif iterations is None:
+        defaults = DEFAULT_ITERATIONS_PYTHON_OBJECTIVE if w[1] > 0 else DEFAULT_ITERATIONS
+        iterations = defaults[planner]
+    safety_timeout = check_nonnegative("safety_timeout", safety_timeout)
+    if safety_timeout == 0 or not math.isfinite(safety_timeout):
+        raise ValueError(
+            f"safety_timeout must be a finite number of seconds > 0, got {safety_timeout!r}"
+        )
+    return iterations, time_limit, safety_timeout
+
+
+def _plan_of(answer: dict, world, problem: dict, objective: str, w) -> Plan:
+    """The Plan of a solver's answer: solved or not, why, and whether reproducible."""
+    planner, goal = problem["planner"], problem["goal"]
+    iterations, time_limit = problem["iterations"], problem["time_limit"]
+    safety_timeout = problem["safety_timeout"]
     budget = _describe_budget(iterations, time_limit, planner)
     stopped_by = answer["stopped_by"]
     reproducible = answer["seed"] is not None and stopped_by not in ("time", "safety")
@@ -291,7 +320,7 @@ def _check_point(world, name, point, R) -> tuple[float, float]:
     try:
         x, y = (float(v) for v in point)
     except (TypeError, ValueError):
-        raise TypeError(f"{name} must be a metric (x, y) pair, got {_show(point)}") from None
+        raise TypeError(f"{name} must be a metric (x, y) pair, got {short_repr(point)}") from None
     clearance = float(world.clearance(x, y))
     if not clearance > R:
         raise ValueError(
@@ -316,20 +345,17 @@ def _run_here(problem: dict) -> dict:
 
 
 def _run_isolated(problem: dict, timeout: float) -> dict | None:
-    """Run :func:`baselines._ompl_solve.solve` in a fresh interpreter (see the module
+    """Run :func:`mqteach.baselines._ompl_solve.solve` in a fresh interpreter (see the module
     docstring); its output, OMPL's logs included, is captured, shown only on failure.
     None if the process runs longer than ``timeout`` seconds (it is then killed)."""
-    env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(_ROOT), env.get("PYTHONPATH")]))
     with tempfile.TemporaryDirectory(prefix="mqteach-ompl-") as tmp:
         src, dst = Path(tmp, "problem.pkl"), Path(tmp, "answer.pkl")
         src.write_bytes(pickle.dumps(problem))
         try:
             proc = subprocess.run(
-                [sys.executable, "-m", "baselines._ompl_solve", str(src), str(dst)],
+                [sys.executable, str(_WORKER), str(src), str(dst)],
                 capture_output=True,
                 text=True,
-                env=env,
                 timeout=timeout,
             )
         except subprocess.TimeoutExpired:
