@@ -23,7 +23,9 @@ def world():
 def no_ompl(monkeypatch):
     """``ompl`` hidden as on a platform without its wheel (Windows, Intel macOS)."""
     monkeypatch.setitem(sys.modules, "ompl", None)
-    for name in [m for m in sys.modules if m == "baselines.ompl_planners" or m.startswith("ompl.")]:
+    for name in [
+        m for m in sys.modules if m.endswith("baselines.ompl_planners") or m.startswith("ompl.")
+    ]:
         monkeypatch.delitem(sys.modules, name)
 
 

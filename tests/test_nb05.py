@@ -15,15 +15,16 @@ import numpy as np
 import pytest
 
 from mqteach import maps, most_likely_path, policy_evaluation, strategies, value_iteration
-from mqteach.experiment import (
+from mqteach.claims import evaluate_claims
+from mqteach.experiment import run_experiment
+from mqteach.learner import train
+from mqteach.measures import expected_steps
+from mqteach.metrics import (
     agreement_by_distance,
     distance_to_path,
-    expected_steps,
     policy_agreement,
-    run_experiment,
+    visit_coverage,
 )
-from mqteach.learner import train
-from mqteach.metrics import visit_coverage
 from mqteach.schedules import VisitCount
 from mqteach.strategies import EpsilonGreedy
 
@@ -87,7 +88,7 @@ def test_near_ties(ex):
 
 def test_seed_0_experiment(grid, ex, path):
     """Sections 5 and 7: the claims, the last-200 lengths, the shares near and far."""
-    holds = [c.holds for c in ex.claims()]
+    holds = [c.holds for c in evaluate_claims(ex)]
     assert holds == [True] * 5 + [False] * 2
     rows = {s.strategy: s for s in ex.summary()}
     assert rows["epsilon-greedy"].mean_steps_last == pytest.approx(41.863, abs=1e-3)

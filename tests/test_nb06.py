@@ -24,7 +24,7 @@ from mqteach.driftworld.discretise import discretise, drift_of
 from mqteach.driftworld.evaluate import evaluate, summarise
 from mqteach.driftworld.lineup import Lineup
 from mqteach.driftworld.simulate import DT
-from mqteach.experiment import expected_steps
+from mqteach.measures import expected_steps
 
 ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
 NOTEBOOK = ROOT / "notebooks" / "06_drift_world.ipynb"

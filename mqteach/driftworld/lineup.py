@@ -36,7 +36,7 @@ STATIC = ("A*", "OMPL", "replanning A*")
 LEARNED = ("softmax", "epsilon-greedy", "adaptive-epsilon")
 DEFAULT_LINEUP = ("A*", "OMPL", "replanning A*", "softmax")
 # The module each optional controller needs (importing it loads its dependency).
-NEEDS = {"OMPL": "baselines.ompl_planners"}
+NEEDS = {"OMPL": "mqteach.baselines.ompl_planners"}
 
 
 def unavailable(label: str) -> str | None:
