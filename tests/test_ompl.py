@@ -12,6 +12,7 @@ import pytest
 from conftest import case_id
 
 import mqteach
+from mqteach.baselines.ompl_planners import PLANNERS
 from mqteach.baselines.plan import continuous_path_cost
 from mqteach.continuous import ContinuousWorld
 from mqteach.gridworld import GridWorld
@@ -19,7 +20,6 @@ from mqteach.gridworld import GridWorld
 needs_ompl = pytest.mark.skipif(
     importlib.util.find_spec("ompl") is None, reason="the ompl wheel is not installed here"
 )
-PLANNERS = ("RRTConnect", "RRTstar", "InformedRRTstar", "BITstar", "PRMstar")
 SMALL = {"RRTConnect": 100_000, "RRTstar": 400, "InformedRRTstar": 400, "BITstar": 800,
          "PRMstar": 300}  # fmt: skip
 
