@@ -23,9 +23,14 @@ from collections import deque
 
 import numpy as np
 
+from ..config import DEFAULT_ALPHA, DEFAULT_EPISODES, DEFAULT_GAMMA, DEFAULT_SEED, DEFAULT_WEIGHTS
 from ._common import Debouncer, LiveWidget, message_html, number_html
 from ._player_figure import PlayerFigure
 from ._updates import Update, explain, snapshot, transition_html
+
+# The player starts with standard MQ-Learning (fixed epsilon), the rule notebook 02 derives;
+# train's own default is softmax, the paper's best.
+PLAYER_STRATEGY = "epsilon-greedy"
 
 HISTORY = 20_000  # updates kept in ``history`` (the oldest are dropped)
 MAX_SPEED = 1000.0  # updates per second, the speed slider's top
@@ -57,12 +62,12 @@ class AgentPlayer(LiveWidget):
     def __init__(
         self,
         model=None,
-        weights=(0.5, 0.5),
-        strategy="epsilon-greedy",
-        alpha=0.5,
-        gamma: float = 0.95,
-        seed: int = 0,
-        episodes: int = 1000,
+        weights=DEFAULT_WEIGHTS,
+        strategy=PLAYER_STRATEGY,
+        alpha=DEFAULT_ALPHA,
+        gamma: float = DEFAULT_GAMMA,
+        seed: int = DEFAULT_SEED,
+        episodes: int = DEFAULT_EPISODES,
         max_steps: int | None = None,
         speed: float = 50.0,
         dpi: int = 72,

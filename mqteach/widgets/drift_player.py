@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import time
 
+from ..config import DEFAULT_EPISODES
 from ._common import Debouncer, LiveWidget, message_html
 
 DRIFT_CONTROLLERS = ("A*", "softmax")
@@ -45,7 +46,7 @@ class DriftSideBySide(LiveWidget):
         strength: float = 1.0,
         controllers=DRIFT_CONTROLLERS,
         seed: int = 0,
-        episodes: int = 1000,
+        episodes: int = DEFAULT_EPISODES,
         max_frames: int = 30,
         dpi: int = 60,
     ):
