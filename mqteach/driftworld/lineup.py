@@ -204,7 +204,7 @@ class Lineup:
         if label == "optimal":
             from ..dp import value_iteration
 
-            return value_iteration(grid.to_mdp(), self.weights)
+            return value_iteration(grid.mdp, self.weights)
         from ..learner import train
 
         return train(grid, weights=self.weights, strategy=label, episodes=self.episodes, seed=seed)
