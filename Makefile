@@ -5,7 +5,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: lab test lint notebooks-strip paper bench clean
+.PHONY: lab test lint notebooks-strip paper bench clean assign student grade
 
 $(STAMP): pyproject.toml
 	@$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 10), "mqteach needs Python >= 3.10, found " + sys.version.split()[0]'
@@ -25,6 +25,20 @@ lint: $(STAMP)
 
 test: lint
 	$(BIN)/python -m pytest -n 2 --dist loadgroup
+
+# Assignments (README "For instructors"): instructor/NN_*.ipynb -> notebooks/ (student
+# versions), dist/autograder/NN_*.zip (hidden tests), dist/solutions/; the student-only
+# tree; grading a folder of submissions into a CSV.
+assign: $(STAMP)
+	$(BIN)/python -m mqteach.grading assign
+
+student: $(STAMP)
+	$(BIN)/python -m mqteach.grading student
+
+OUT ?= grades.csv
+grade: $(STAMP)
+	@test -n "$(SUBMISSIONS)" || { echo "usage: make grade SUBMISSIONS=folder-or-notebooks [OUT=grades.csv]"; exit 2; }
+	$(BIN)/mqteach grade $(SUBMISSIONS) --out $(OUT)
 
 paper: $(STAMP)
 	$(BIN)/mqteach reproduce --out figures

@@ -19,6 +19,10 @@ COMMANDS = {
         "mqteach.driftworld.cli",
         "evaluate controllers in the pymunk drift world; print the table",
     ),
+    "grade": (
+        "mqteach.grading.cli",
+        "grade submitted notebooks with the hidden tests; write grades.csv (instructors)",
+    ),
 }
 
 

@@ -1,0 +1,229 @@
+"""``make assign``: instructor/NN_name.ipynb -> notebooks/ (student), dist/autograder, dist/solutions.
+
+One source of truth per assignment: the Otter Assign source in ``instructor/``. For each
+source this runs ``otter assign`` into a temporary folder (which, unless told not to,
+runs the solution against all its tests and refuses when one fails) and writes
+
+- ``notebooks/NN_name.ipynb``: the student version, outputs stripped, written with
+  stable bytes (sorted keys, cell ids derived from the cell's content: ``otter assign``
+  draws new random ids on every run);
+- ``dist/autograder/NN_name.zip``: Otter's autograder (hidden tests; for ``mqteach grade``
+  and Gradescope) and ``dist/autograder/NN_name.json``: the questions and points,
+  manual ones included (the zip knows only the auto-graded ones);
+- ``dist/solutions/NN_name.ipynb``: the solved notebook.
+
+It refuses to write a student notebook that still holds solution markers or any line
+of a hidden test, and reports hidden tests that break the rules of instructor/README.md
+(:mod:`mqteach.grading.lint`).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import zipfile
+from pathlib import Path
+
+import nbformat
+
+from .lint import lint_question
+
+ROOT = Path(__file__).resolve().parents[2]
+SOURCE_GLOB = "[0-9][0-9]_*.ipynb"
+SOLUTION_MARKERS = ("BEGIN SOLUTION", "END SOLUTION", "# SOLUTION", "# HIDDEN")
+KERNELSPEC = {"display_name": "Python 3 (ipykernel)", "language": "python", "name": "python3"}
+KEEP_CELL_METADATA = ("deletable", "editable", "tags")
+
+
+class AssignError(RuntimeError):
+    """A source that cannot become a safe student notebook."""
+
+
+def sources(instructor_dir: Path) -> list[Path]:
+    """The assignment sources of a folder, in their numbered order."""
+    return sorted(Path(instructor_dir).glob(SOURCE_GLOB))
+
+
+def otter_assign(source: Path, out: Path, run_tests: bool = True, timeout: float = 3600) -> None:
+    """Run ``otter assign source out`` with this checkout's ``mqteach`` importable."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), env.get("PYTHONPATH")]))
+    source, out = Path(source).resolve(), Path(out).resolve()
+    cmd = [sys.executable, "-m", "otter", "assign", str(source), str(out)]
+    if not run_tests:
+        cmd.insert(4, "--no-run-tests")
+    proc = subprocess.run(
+        cmd, cwd=source.parent, env=env, capture_output=True, text=True, timeout=timeout
+    )
+    if proc.returncode != 0:
+        tail = "\n".join((proc.stdout + proc.stderr).strip().splitlines()[-25:])
+        raise AssignError(f"otter assign failed on {source.name}:\n{tail}")
+
+
+def _cell_id(cell, seen: dict[str, int]) -> str:
+    digest = hashlib.sha1((cell.cell_type + "\0" + cell.source).encode()).hexdigest()[:8]
+    seen[digest] = seen.get(digest, 0) + 1
+    return digest if seen[digest] == 1 else f"{digest}-{seen[digest]}"
+
+
+def normalise(nb) -> nbformat.NotebookNode:
+    """Outputs stripped, cell ids from the cells' content, only the metadata that matters."""
+    nb = nbformat.from_dict(json.loads(json.dumps(nb)))
+    seen: dict[str, int] = {}
+    for cell in nb.cells:
+        cell.metadata = {k: cell.metadata[k] for k in KEEP_CELL_METADATA if k in cell.metadata}
+        if cell.cell_type == "code":
+            cell.outputs, cell.execution_count = [], None
+        if not cell.get("attachments"):
+            cell.pop("attachments", None)
+        cell.id = _cell_id(cell, seen)
+    meta = {"kernelspec": dict(KERNELSPEC), "language_info": {"name": "python"}}
+    if "otter" in nb.metadata:
+        meta["otter"] = nb.metadata["otter"]
+    nb.metadata = meta
+    nb.nbformat, nb.nbformat_minor = 4, 5
+    return nb
+
+
+def dumps(nb) -> str:
+    """The bytes ``make assign`` writes (nbformat's sorted-key JSON, one trailing newline)."""
+    return nbformat.writes(nb).rstrip("\n") + "\n"
+
+
+def _questions(source_nb) -> list[dict]:
+    """Every ``# BEGIN QUESTION`` block's name, points and manual flag, in order."""
+    import yaml
+
+    found = []
+    for cell in source_nb.cells:
+        text = cell.source.strip()
+        if cell.cell_type == "raw" and re.match(r"#\s*BEGIN\s+QUESTION", text, re.I):
+            conf = yaml.safe_load(text.split("\n", 1)[1] if "\n" in text else "") or {}
+            found.append(
+                {
+                    "name": str(conf["name"]),
+                    "points": conf.get("points", 1),
+                    "manual": bool(conf.get("manual", False)),
+                }
+            )
+    return found
+
+
+def read_tests(zip_path: Path) -> dict[str, dict]:
+    """The OK-format test dict of every question in an autograder zip (ours: trusted)."""
+    tests = {}
+    with zipfile.ZipFile(zip_path) as zf:
+        for name in sorted(zf.namelist()):
+            if re.fullmatch(r"tests/[^/]+\.py", name):
+                env: dict = {}
+                exec(compile(zf.read(name).decode(), name, "exec"), env)  # noqa: S102
+                tests[env["test"]["name"]] = env["test"]
+    return tests
+
+
+def hidden_cases(tests: dict[str, dict]) -> list[tuple[str, list[str]]]:
+    """(question, its distinctive code lines) of every hidden test case."""
+    cases = []
+    for q, spec in tests.items():
+        for case in spec["suites"][0]["cases"]:
+            if case.get("hidden", True):
+                lines = []
+                for line in case["code"].splitlines():
+                    line = re.sub(r"^\s*(>>>|\.\.\.)\s?", "", line).strip()
+                    if len(line) >= 12 and not line.startswith(("import ", "from ", "#")):
+                        lines.append(line)
+                if lines:
+                    cases.append((q, lines))
+    return cases
+
+
+def leaked_cases(text: str, cases: list[tuple[str, list[str]]]) -> list[str]:
+    """The hidden cases more than half of whose lines occur in ``text``.
+
+    Half, not one: a line such as ``rng = np.random.default_rng(0)`` may well be teaching
+    code too; a test is given away when most of it is.
+    """
+    present = {line.strip() for line in text.splitlines()}
+    found = []
+    for q, lines in cases:
+        hits = [ln for ln in lines if ln in present or ln in text]
+        if 2 * len(hits) > len(lines):
+            found.append(f"{q}: {hits[0]!r}")
+    return found
+
+
+def check_student(text: str, tests: dict[str, dict], name: str) -> None:
+    """Refuse a student notebook holding solution markers or a hidden test."""
+    for marker in SOLUTION_MARKERS:
+        if marker in text:
+            raise AssignError(
+                f"{name}: the student version still contains {marker!r}; put solution code "
+                "cells between raw '# BEGIN SOLUTION' / '# END SOLUTION' cells "
+                "(see instructor/README.md)"
+            )
+    student = json.loads(text)
+    flat = "\n".join("".join(c["source"]) for c in student["cells"])
+    flat += "\n" + "\n".join(
+        case["code"]
+        for t in student["metadata"].get("otter", {}).get("tests", {}).values()
+        for case in t["suites"][0]["cases"]
+    )
+    for leak in leaked_cases(flat, hidden_cases(tests)):
+        raise AssignError(f"{name}: a hidden test is visible to students ({leak})")
+
+
+def build(source: Path, out_dir: Path, run_tests: bool = True) -> dict:
+    """Assign one source; return {'student': text, 'solution': text, 'zip': path, 'manifest'}."""
+    stem = source.stem
+    otter_assign(source, out_dir, run_tests=run_tests)
+    student = dumps(normalise(nbformat.read(out_dir / "student" / f"{stem}.ipynb", 4)))
+    solution = dumps(normalise(nbformat.read(out_dir / "autograder" / f"{stem}.ipynb", 4)))
+    zips = sorted((out_dir / "autograder").glob(f"{stem}-autograder_*.zip"))
+    if len(zips) != 1:
+        raise AssignError(f"{stem}: expected one autograder zip, found {len(zips)}")
+    tests = read_tests(zips[0])
+    check_student(student, tests, stem)
+    questions = _questions(nbformat.read(source, 4))
+    warnings = []
+    for q in questions:
+        q["auto"] = q["name"] in tests
+        if q["auto"]:
+            warnings += [f"{stem} {q['name']}: {w}" for w in lint_question(tests[q["name"]])]
+    manifest = {"assignment": stem, "questions": questions, "lint": warnings}
+    return {"student": student, "solution": solution, "zip": zips[0], "manifest": manifest}
+
+
+def assign(
+    instructor_dir: Path = ROOT / "instructor",
+    notebooks_dir: Path = ROOT / "notebooks",
+    dist: Path = ROOT / "dist",
+    only: list[str] | None = None,
+    run_tests: bool = True,
+) -> list[dict]:
+    """Assign every source (or those whose name starts with one of ``only``)."""
+    done = []
+    srcs = [s for s in sources(instructor_dir) if not only or s.stem.startswith(tuple(only))]
+    if not srcs:
+        raise AssignError(f"no sources {SOURCE_GLOB} in {instructor_dir}")
+    for sub in ("autograder", "solutions"):
+        (dist / sub).mkdir(parents=True, exist_ok=True)
+    notebooks_dir.mkdir(parents=True, exist_ok=True)
+    for src in srcs:
+        print(f"assign {src.name} ...", flush=True)
+        with tempfile.TemporaryDirectory(prefix=f"mqteach-assign-{src.stem}-") as tmp:
+            result = build(src, Path(tmp) / "out", run_tests=run_tests)
+            (notebooks_dir / src.name).write_text(result["student"], encoding="utf-8")
+            (dist / "solutions" / src.name).write_text(result["solution"], encoding="utf-8")
+            shutil.copyfile(result["zip"], dist / "autograder" / f"{src.stem}.zip")
+        manifest = json.dumps(result["manifest"], indent=1, sort_keys=True) + "\n"
+        (dist / "autograder" / f"{src.stem}.json").write_text(manifest, encoding="utf-8")
+        for w in result["manifest"]["lint"]:
+            print(f"  warning: {w}", flush=True)
+        done.append(result["manifest"])
+    return done

@@ -1,0 +1,94 @@
+"""The instructor's commands: ``mqteach grade`` and ``python -m mqteach.grading assign|grade|student``.
+
+``mqteach grade`` is this module's ``add_arguments``/``run`` pair (the ``mqteach`` command's
+subcommand protocol); the other two are what ``make assign`` and ``make student`` call.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .assign import ROOT
+
+NEEDS_OTTER = "this command needs Otter: pip install 'mqteach[instructor]'"
+
+
+def _require_otter() -> None:
+    try:
+        import otter  # noqa: F401
+    except ImportError as err:
+        raise SystemExit(NEEDS_OTTER) from err
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """``mqteach grade SUBMISSION... [--out grades.csv] [--timeout S]``."""
+    parser.add_argument(
+        "submissions",
+        nargs="+",
+        metavar="SUBMISSION",
+        help="notebooks to grade; a folder stands for every file in it",
+    )
+    parser.add_argument(
+        "--out", type=Path, default=Path("grades.csv"), help="the CSV to write (default grades.csv)"
+    )
+    parser.add_argument(
+        "--timeout", type=float, default=900.0, help="seconds one submission may run (default 900)"
+    )
+    parser.add_argument(
+        "--autograder",
+        type=Path,
+        default=ROOT / "dist" / "autograder",
+        help="folder of the NN_name.zip autograders (default dist/autograder)",
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    _require_otter()
+    from .grade import grade
+
+    if args.timeout <= 0:
+        raise SystemExit(f"--timeout must be a positive number of seconds, got {args.timeout:g}")
+    rows = grade(args.submissions, args.out, args.autograder, args.timeout)
+    totals = [r for r in rows if r["question"] == "TOTAL (auto-graded)"]
+    errors = sum(r["question"].startswith("ERROR") for r in rows)
+    print(f"graded {len(totals)} submissions ({errors} could not be graded); wrote {args.out}")
+    return 0
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m mqteach.grading", description=__doc__.splitlines()[0]
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+    a = sub.add_parser("assign", help="instructor/ -> notebooks/, dist/autograder, dist/solutions")
+    a.add_argument("--instructor", type=Path, default=ROOT / "instructor")
+    a.add_argument("--notebooks", type=Path, default=ROOT / "notebooks")
+    a.add_argument("--dist", type=Path, default=ROOT / "dist")
+    a.add_argument("--only", nargs="*", help="assign only the sources whose name starts so")
+    a.add_argument(
+        "--no-run-tests",
+        action="store_true",
+        help="do not run the solutions against their tests (faster)",
+    )
+    add_arguments(sub.add_parser("grade", help="grade submissions into a CSV"))
+    s = sub.add_parser("student", help="write the student-only release tree")
+    s.add_argument("--out", type=Path, default=ROOT / "dist" / "student-release")
+    args = parser.parse_args(argv)
+    if args.command == "assign":
+        _require_otter()
+        from .assign import AssignError, assign
+
+        try:
+            assign(args.instructor, args.notebooks, args.dist, args.only, not args.no_run_tests)
+        except AssignError as err:
+            print(f"error: {err}", file=sys.stderr)
+            return 1
+        return 0
+    if args.command == "grade":
+        return run(args)
+    from .release import student_release
+
+    print(f"wrote {student_release(args.out)}")
+    return 0

@@ -1,0 +1,90 @@
+"""``make student``: the tree a course publishes (and points Binder at).
+
+dist/student-release/ holds the package, the student notebooks, binder/, the README,
+pyproject.toml, LICENSE and the Makefile (for ``make lab``); never instructor/, dist/,
+tests/ (the hidden tests, the solutions, the fixtures). :func:`leaks` is the check the
+tests run on it: no solution marker in a notebook or source line and no line of any
+hidden test of dist/autograder.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import shutil
+from pathlib import Path
+
+from .assign import ROOT, hidden_cases, leaked_cases, read_tests
+
+INCLUDE = (
+    "mqteach",
+    "baselines",
+    "notebooks",
+    "binder",
+    "README.md",
+    "pyproject.toml",
+    "LICENSE",
+    "Makefile",
+)
+IGNORE = shutil.ignore_patterns("__pycache__", "*.pyc", ".ipynb_checkpoints", "*.egg-info")
+MARKER_LINE = re.compile(
+    r"^\s*#\s*(BEGIN|END)\s+SOLUTION\b|^\s*#\s*HIDDEN\b|^\s*#\s*BEGIN\s+TESTS\b"
+)
+
+
+def student_release(out: Path = ROOT / "dist" / "student-release", root: Path = ROOT) -> Path:
+    """(Re)write the student release tree; refuse it if :func:`leaks` finds anything."""
+    out = Path(out)
+    if out.exists():
+        shutil.rmtree(out)
+    out.mkdir(parents=True)
+    for name in INCLUDE:
+        src = root / name
+        if src.is_dir():
+            shutil.copytree(src, out / name, ignore=IGNORE)
+        elif src.exists():
+            shutil.copy2(src, out / name)
+    found = leaks(out, root / "dist" / "autograder")
+    if found:
+        shutil.rmtree(out)
+        raise RuntimeError("the student release would leak:\n" + "\n".join(found[:20]))
+    return out
+
+
+def _lines(path: Path) -> list[str]:
+    if path.suffix == ".ipynb":
+        nb = json.loads(path.read_text(encoding="utf-8"))
+        text = "\n".join("".join(c.get("source", "")) for c in nb.get("cells", []))
+        return text.splitlines() + json.dumps(nb.get("metadata", {})).split("\\n")
+    return path.read_text(encoding="utf-8", errors="replace").splitlines()
+
+
+def leaks(tree: Path, autograder_dir: Path) -> list[str]:
+    """Solution markers and hidden-test lines found in the files of ``tree``."""
+    hidden = []
+    for zp in sorted(Path(autograder_dir).glob("*.zip")):
+        hidden += [(f"{zp.stem} {q}", lines) for q, lines in hidden_cases(read_tests(zp))]
+    found = []
+    for path in sorted(p for p in Path(tree).rglob("*") if p.is_file()):
+        if path.suffix not in (
+            ".py",
+            ".ipynb",
+            ".md",
+            ".txt",
+            ".toml",
+            ".cfg",
+            ".yml",
+            ".yaml",
+            "",
+        ):
+            continue
+        rel = path.relative_to(tree)
+        if rel.parts[0] in ("instructor", "dist", "tests"):
+            found.append(f"{rel}: must not be in the student release")
+            continue
+        lines = _lines(path)
+        for n, line in enumerate(lines, 1):
+            if MARKER_LINE.search(line):
+                found.append(f"{rel}:{n}: solution or test marker {line.strip()[:60]!r}")
+        found += [f"{rel}: hidden test {leak}" for leak in leaked_cases("\n".join(lines), hidden)]
+    return found
