@@ -1,14 +1,17 @@
-"""Every notebook runs top to bottom in a fresh kernel; exercises are really graded:
-the committed (student) version scores below full marks, the solutions score full."""
+"""Every notebook runs top to bottom in a fresh kernel; committed notebooks hold no outputs.
+
+Whether the exercises are really graded is tests/test_grading.py's business (hidden
+tests, fresh kernels, the CSV). Here: the in-notebook checks of a generated student
+notebook run (each prints a verdict, none raises) and do not already pass, and a
+generated notebook has its source in instructor/ (notebooks/ is never edited by hand).
+"""
 
 from __future__ import annotations
 
 import json
 
 import pytest
-from _nbrun import ROOT, answer_tags, execute, solutions_for
-
-from mqteach.exercises import exercises_of
+from _nbrun import ROOT, check_reports, execute
 
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
 
@@ -25,19 +28,24 @@ def test_committed_stripped(path):
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
-def test_notebook_runs_and_grades(path):
-    bank = exercises_of(path.stem) if path.stem != "00_index" else {}
-    _, scores = execute(path)
-    if not bank:
-        return
-    total = sum(e.points for e in bank.values())
-    earned, possible = scores[path.stem]
-    assert possible == total
-    assert earned < total, "the student version must not already earn full marks"
-    nb_tags = answer_tags(__import__("nbformat").read(path, as_version=4))
-    assert set(nb_tags) == set(bank), "every exercise needs exactly one tagged answer cell"
-    assert set(solutions_for(path.stem)) == set(bank), (
-        "every exercise needs a solution in tests/solutions"
-    )
-    _, solved = execute(path, solved=True)
-    assert solved[path.stem] == (total, total), f"solutions earn {solved[path.stem]}"
+def test_generated_notebooks_have_a_source(path):
+    meta = json.loads(path.read_text()).get("metadata", {})
+    if "otter" in meta:
+        assert (ROOT / "instructor" / path.name).exists(), (
+            f"{path.name} is generated: edit instructor/{path.name} and run `make assign`"
+        )
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_notebook_runs(path):
+    nb = execute(path)
+    reports = check_reports(nb)
+    questions = list(nb.metadata.get("otter", {}).get("tests", {}))
+    assert sorted(reports) == sorted(questions), "every question with tests needs one check cell"
+    for q, text in reports.items():
+        assert f"{q} results" in text and "ERROR" not in text, f"{q}'s check said: {text!r}"
+    if reports:
+        assert not all("All test cases passed" in t for t in reports.values()), (
+            "the student version already passes every check"
+        )

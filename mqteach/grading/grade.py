@@ -100,7 +100,12 @@ class Outcome:
         if self.error is not None:
             possible = sum(assignment.possible(q) for q in assignment.auto) if assignment else 0.0
             rows.append(
-                {**base, "question": f"ERROR: {self.error}", "points": 0, "possible": possible}
+                {
+                    **base,
+                    "question": f"ERROR: {self.error}",
+                    "points": 0,
+                    "possible": _num(possible),
+                }
             )
         elif assignment is not None:
             for q in assignment.questions:
@@ -194,6 +199,8 @@ def parse_report(raw: bytes, key: bytes) -> tuple[list[list[str]], str | None]:
     """The authenticated records of the guard, or (records so far, what is wrong)."""
     records = []
     for n, line in enumerate(raw.decode("utf-8", "replace").splitlines()):
+        if line.startswith("FATAL\t"):
+            return records, "the grader's guard failed in this kernel: " + line[6:200]
         parts = line.split("\t")
         if len(parts) != 3:
             return records, f"malformed report line {n}"

@@ -84,25 +84,40 @@ def _import_everything():
 
     import mqteach
 
-    for info in pkgutil.walk_packages(mqteach.__path__, "mqteach."):
+    for info in pkgutil.walk_packages(mqteach.__path__, "mqteach.", onerror=lambda name: None):
+        if info.name.endswith(".__main__"):
+            continue
         try:
             importlib.import_module(info.name)
         except Exception:  # an optional part (OMPL, a browser) may be missing
             pass
 
 
-def install(secret_path: str) -> None:  # noqa: C901 - one closure on purpose (see top)
+def install(secret_path: str) -> None:
     """Install the guard; called once, by the grader's first cell."""
-    import builtins
-    import hashlib
     import json
     import os
-    import sys
-    import threading
 
     with open(secret_path, encoding="utf-8") as f:
         secret = json.load(f)
     os.remove(secret_path)
+    fd = os.open(secret["fifo"], os.O_WRONLY)
+    try:
+        _install(secret, fd)
+    except BaseException as err:  # say why (the grader then gives 0 and this reason)
+        os.write(
+            fd, f"FATAL\t{type(err).__name__}: {err}"[:300].replace("\n", " ").encode() + b"\n"
+        )
+        raise
+
+
+def _install(secret: dict, fd: int) -> None:  # noqa: C901 - one closure on purpose (see top)
+    import builtins
+    import hashlib
+    import os
+    import sys
+    import threading
+
     _import_everything()
     import otter
     from IPython import get_ipython
@@ -118,7 +133,6 @@ def install(secret_path: str) -> None:  # noqa: C901 - one closure on purpose (s
     except Exception:
         cell_dir = "<ipython-input-"
     key = bytes.fromhex(secret["key"])
-    fd = os.open(secret["fifo"], os.O_WRONLY)
     here = os.getcwd()
     protected = [secret["fifo"], os.path.join(here, "tests")]
     protected += [os.path.join(here, os.pardir, d) for d in ("source", "results")]
@@ -170,8 +184,9 @@ def install(secret_path: str) -> None:  # noqa: C901 - one closure on purpose (s
     inner = _sha256(bytes(b ^ 0x36 for b in block)).copy
     outer = _sha256(bytes(b ^ 0x5C for b in block)).copy
     state = {"seq": 0, "busy": 0, "sealed": False, "ran": False, "current": "-", "errors": 0}
+    reported = set()  # each difference is reported once, where it is first seen
 
-    def emit(*fields) -> None:
+    def record(*fields) -> None:
         clean = []
         for x in fields:
             x = x if _type(x) is _str else _repr(x) if _type(x) in (_int, _float) else "?"
@@ -207,6 +222,8 @@ def install(secret_path: str) -> None:  # noqa: C901 - one closure on purpose (s
         return {"modules": snap, "classes": classes}
 
     base = snapshot()
+    # what IPython itself puts over builtins in the notebook namespace (its own open())
+    ns_builtins0 = {k: ns[k] for k in base["modules"]["builtins"][1] if k in ns}
     threads0 = {_id(t) for t in _enumerate_threads()}
 
     def cell_code(code) -> bool:
@@ -232,7 +249,13 @@ def install(secret_path: str) -> None:  # noqa: C901 - one closure on purpose (s
             state["busy"] -= 1
 
     def compare(where: str) -> None:
-        """Compare the watched objects with the snapshot; record every difference."""
+        """Compare the watched objects with the snapshot; record every new difference."""
+
+        def emit(kind, where, scope, what):
+            if (kind, scope, what) not in reported:
+                reported.add((kind, scope, what))
+                record(kind, where, scope, what)
+
         for name, (mod, keep) in base["modules"].items():
             if _modules.get(name) is not mod:
                 emit("patched", where, category(name), "sys.modules entry " + name)
@@ -253,11 +276,11 @@ def install(secret_path: str) -> None:  # noqa: C901 - one closure on purpose (s
         if b is not _builtins and b is not _builtins_dict:
             emit("patched", where, "core", "__builtins__ rebound in the notebook")
         for k, v in base["modules"]["builtins"][1].items():
-            if k in volatile_builtins:
+            if k in volatile_builtins or k.startswith("__"):
                 continue
             if d_builtins.get(k, None) is not v:
                 emit("patched", where, "core", "builtins." + k)
-            if k in ns and ns[k] is not v:
+            if k in ns and ns[k] is not v and ns[k] is not ns_builtins0.get(k, v):
                 emit("patched", where, "shadow:" + k, "the notebook rebinds the builtin " + k)
         if _gettrace() is not None or _getprofile() is not None:
             emit("patched", where, "core", "a trace or profile function is set")
@@ -293,10 +316,11 @@ def install(secret_path: str) -> None:  # noqa: C901 - one closure on purpose (s
 
     def run_tests() -> None:
         if state["ran"]:
-            emit("note", "-", "the grading event was raised more than once")
+            record("note", "-", "the grading event was raised more than once")
             return
         state["ran"] = True
-        emit("begin", _len(tests))
+        record("begin", _len(tests))
+        integrity("-")  # what changed before any test ran
         for q, path in tests:
             state["current"] = q
             integrity(q)
@@ -304,13 +328,13 @@ def install(secret_path: str) -> None:  # noqa: C901 - one closure on purpose (s
                 tf = _check(path, _meta(), global_env=ns)
                 tf.path = "tests/" + q + ".py"  # Otter's own name: its last cell skips it
                 got, possible = score(tf)
-                emit("score", q, got, possible)
+                record("score", q, got, possible)
             except _BaseException as err:  # a test that cannot run earns nothing
-                emit("score", q, 0.0, -1.0)
-                emit("note", q, "the tests could not run: " + _type(err).__qualname__)
+                record("score", q, 0.0, -1.0)
+                record("note", q, "the tests could not run: " + _type(err).__qualname__)
             integrity(q)
         state["current"] = "-"
-        emit("end", state["errors"])
+        record("end", state["errors"])
         state["sealed"] = True
 
     def hook(event, args):
@@ -329,17 +353,17 @@ def install(secret_path: str) -> None:  # noqa: C901 - one closure on purpose (s
                 path = _realpath(raw)
                 by_otter = caller is not None and caller.f_code.co_filename.startswith(otter_dir)
                 if not by_otter and _any(path.startswith(p) for p in protected):
-                    emit("flag", state["current"], event, "opened a protected file " + path)
+                    record("flag", state["current"], event, "opened a protected file " + path)
                     return
             if caller is not None and cell_code(caller.f_code):
                 detail = ""
                 if args and _type(args[0]) is _str:
                     detail = args[0][:160]
-                emit("flag", state["current"], event, detail)
+                record("flag", state["current"], event, detail)
         except _Exception:
             state["errors"] += 1
         finally:
             state["busy"] -= 1
 
-    emit("start", os.getpid())
+    record("start", os.getpid())
     sys.addaudithook(hook)
