@@ -41,7 +41,8 @@ def test_generated_notebooks_have_a_source(path):
 def test_notebook_runs(path):
     nb = execute(path)
     reports = check_reports(nb)
-    questions = list(nb.metadata.get("otter", {}).get("tests", {}))
+    tests = nb.metadata.get("otter", {}).get("tests", {})
+    questions = [q for q, t in tests.items() if t["suites"][0]["cases"]]
     assert sorted(reports) == sorted(questions), "every question with tests needs one check cell"
     for q, text in reports.items():
         assert f"{q} results" in text and "ERROR" not in text, f"{q}'s check said: {text!r}"

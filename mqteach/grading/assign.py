@@ -199,12 +199,32 @@ def build(source: Path, out_dir: Path, run_tests: bool = True) -> dict:
     return {"student": student, "solution": solution, "zip": zips[0], "manifest": manifest}
 
 
+def add_requirements(zip_path: Path, requirements: list[str]) -> None:
+    """Add pip requirements (e.g. mqteach's wheel or git URL) to an autograder's environment.
+
+    Gradescope builds its image from the zip's environment.yml; Otter puts only itself
+    there, and the tests need mqteach."""
+    import yaml
+
+    with zipfile.ZipFile(zip_path) as zf:
+        files = {n: zf.read(n) for n in zf.namelist()}
+    env = yaml.safe_load(files["environment.yml"])
+    for dep in env["dependencies"]:
+        if isinstance(dep, dict) and "pip" in dep:
+            dep["pip"] += [r for r in requirements if r not in dep["pip"]]
+    files["environment.yml"] = yaml.safe_dump(env, sort_keys=False).encode()
+    with zipfile.ZipFile(zip_path, "w", zipfile.ZIP_DEFLATED) as zf:
+        for name, data in files.items():
+            zf.writestr(name, data)
+
+
 def assign(
     instructor_dir: Path = ROOT / "instructor",
     notebooks_dir: Path = ROOT / "notebooks",
     dist: Path = ROOT / "dist",
     only: list[str] | None = None,
     run_tests: bool = True,
+    requirements: list[str] | None = None,
 ) -> list[dict]:
     """Assign every source (or those whose name starts with one of ``only``)."""
     done = []
@@ -221,6 +241,8 @@ def assign(
             (notebooks_dir / src.name).write_text(result["student"], encoding="utf-8")
             (dist / "solutions" / src.name).write_text(result["solution"], encoding="utf-8")
             shutil.copyfile(result["zip"], dist / "autograder" / f"{src.stem}.zip")
+            if requirements:
+                add_requirements(dist / "autograder" / f"{src.stem}.zip", requirements)
         manifest = json.dumps(result["manifest"], indent=1, sort_keys=True) + "\n"
         (dist / "autograder" / f"{src.stem}.json").write_text(manifest, encoding="utf-8")
         for w in result["manifest"]["lint"]:

@@ -81,7 +81,14 @@ def main(argv=None) -> int:
         from .assign import AssignError, assign
 
         try:
-            assign(args.instructor, args.notebooks, args.dist, args.only, not args.no_run_tests)
+            assign(
+                args.instructor,
+                args.notebooks,
+                args.dist,
+                args.only,
+                not args.no_run_tests,
+                args.requirement,
+            )
         except AssignError as err:
             print(f"error: {err}", file=sys.stderr)
             return 1

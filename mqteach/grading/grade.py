@@ -79,7 +79,7 @@ def load_assignments(autograder_dir: Path) -> dict[str, Assignment]:
                 {"name": q, "points": t.get("points", 1), "manual": False, "auto": True}
                 for q, t in tests.items()
             ]
-        found[zp.stem] = Assignment(zp.stem, zp, questions, tests)
+        found[zp.stem] = Assignment(zp.stem, zp.resolve(), questions, tests)
     return found
 
 
