@@ -308,3 +308,17 @@ def test_student_release_has_no_solutions_or_hidden_tests(built, tmp_path):
     (out / "notebooks" / "leak.ipynb").write_text(sol)
     found = leaks(out, tmp / "dist" / "autograder")
     assert any("marker" in f for f in found) and any("hidden test" in f for f in found)
+
+
+def test_in_notebook_check_runs_in_a_kernel(built):
+    """`grader.check` in a fresh kernel, from the notebook's folder: Otter's verdicts."""
+    from _nbrun import check_reports, execute
+
+    tmp, _ = built
+    solved = check_reports(execute(tmp / "dist" / "solutions" / f"{FIXTURE}.ipynb"))
+    unsolved = check_reports(execute(tmp / "notebooks" / f"{FIXTURE}.ipynb"))
+    assert sorted(solved) == sorted(unsolved) == ["q1", "q2", "q3"]
+    assert all(t.startswith(f"{q} results: All test cases passed!") for q, t in solved.items())
+    for text in unsolved.values():
+        assert "❌ Test case failed" in text and "Traceback" in text, text
+    assert "double(1) should be 2: multiply by two" in unsolved["q1"]  # the test's own hint
