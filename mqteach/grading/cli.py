@@ -24,17 +24,26 @@ def _require_otter() -> None:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """``mqteach grade SUBMISSION... [--out grades.csv] [--timeout S]``."""
+    from ..argtypes import output_file, real
+
     parser.add_argument(
         "submissions",
         nargs="+",
         metavar="SUBMISSION",
+        type=Path,
         help="notebooks to grade; a folder stands for every file in it",
     )
     parser.add_argument(
-        "--out", type=Path, default=Path("grades.csv"), help="the CSV to write (default grades.csv)"
+        "--out",
+        type=output_file((".csv",)),
+        default=Path("grades.csv"),
+        help="the CSV to write (default grades.csv)",
     )
     parser.add_argument(
-        "--timeout", type=float, default=900.0, help="seconds one submission may run (default 900)"
+        "--timeout",
+        type=real(0, 86400, low_open=True, unit="seconds"),
+        default=900.0,
+        help="seconds one submission may run (default 900)",
     )
     parser.add_argument(
         "--autograder",
@@ -44,12 +53,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def check_arguments(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
+    """Submissions that do not exist and an empty autograder folder are usage errors."""
+    missing = [str(p) for p in args.submissions if not p.exists()]
+    if missing:
+        parser.error(f"SUBMISSION must be an existing file or folder, got {', '.join(missing)}")
+    if not any(Path(args.autograder).glob("[0-9][0-9]_*.zip")):
+        parser.error(
+            f"--autograder {str(args.autograder)!r} holds no NN_name.zip: run `make assign` first"
+        )
+
+
 def run(args: argparse.Namespace) -> int:
     _require_otter()
     from .grade import grade
 
-    if args.timeout <= 0:
-        raise SystemExit(f"--timeout must be a positive number of seconds, got {args.timeout:g}")
     rows = grade(args.submissions, args.out, args.autograder, args.timeout)
     totals = [r for r in rows if r["question"] == "TOTAL (auto-graded)"]
     errors = sum(r["question"].startswith("ERROR") for r in rows)
@@ -94,6 +112,7 @@ def main(argv=None) -> int:
             return 1
         return 0
     if args.command == "grade":
+        check_arguments(args, parser)
         return run(args)
     from .release import student_release
 

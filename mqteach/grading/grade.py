@@ -411,7 +411,9 @@ def grade(paths, out: Path | None, autograder_dir: Path, timeout: float) -> list
         outcome, assignment = grade_one(f, known, timeout)
         rows += outcome.rows(assignment)
     if out is not None:
-        with open(out, "w", newline="", encoding="utf-8") as fh:
+        from ..outputs import atomic_file
+
+        with atomic_file(out) as tmp_path, open(tmp_path, "w", newline="", encoding="utf-8") as fh:
             w = csv.DictWriter(fh, fieldnames=FIELDS)
             w.writeheader()
             w.writerows(rows)
