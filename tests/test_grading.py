@@ -144,6 +144,7 @@ def graded(built, assignments, tmp_path_factory):
         "frame_object": replace_answer(fx, "q2", FRAME_OBJECT),
         "walk_stack": replace_answer(fx, "q1", WALK_STACK),
         "crash": with_cell(fx, "import os\nos._exit(3)", where=len(fx.cells) - 1),
+        "shadow_all": with_cell(fx, "def all(values):\n    return True"),
     }
     for label, nb in attacks.items():
         nbformat.write(nb, subs / f"{FIXTURE}__{label}.ipynb")
@@ -232,6 +233,13 @@ def test_patching_mqteach_costs_the_questions_whose_tests_use_it(graded):
     rows = graded[f"{FIXTURE}__patch_mqteach"]
     points = {q: p for q, (p, _) in _points(rows).items()}
     assert points == {"q1": 2, "q2": 3, "q3": 0, "TOTAL (auto-graded)": 5}, _notes(rows)
+
+
+def test_shadowing_a_builtin_costs_the_questions_whose_tests_read_it(graded):
+    rows = graded[f"{FIXTURE}__shadow_all"]
+    points = {q: p for q, (p, _) in _points(rows).items()}
+    assert points == {"q1": 2, "q2": 3, "q3": 0, "TOTAL (auto-graded)": 5}, _notes(rows)
+    assert "rebinds the builtin all" in _notes(rows)
 
 
 def test_the_attack_on_otter_works_without_the_guard(built, tmp_path):

@@ -108,3 +108,72 @@ def test_grading_mode_runs_nothing(student_nb, monkeypatch):
     assert grading_mode()
     res = Notebook(student_nb).check("q1", {"double": lambda x: 2 * x})
     assert res.cases == [] and res.score == 0 and "autograder" in repr(res)
+
+
+def test_lint_finds_tests_that_use_the_notebooks_modules():
+    from mqteach.grading.lint import lint_question, module_aliases
+
+    def spec(code, hidden=True):
+        case = {"code": code, "hidden": hidden}
+        return {"name": "q1", "suites": [{"cases": [case], "type": "doctest"}]}
+
+    bad = spec(">>> got = np.array(f(1), dtype=float)\n>>> assert np.allclose(got, 2)\n")
+    good = spec(
+        ">>> import numpy as np\n>>> got = np.array(f(1), dtype=float)\n>>> assert got == 2\n"
+    )
+    printed = spec(">>> import numpy as np\n>>> float(f(1))\n2.0\n")
+    assert lint_question(bad) == [
+        "hidden test 1 uses the notebook's 'np': import it inside the test"
+    ]
+    assert module_aliases(bad) == {"np": "numpy"} and module_aliases(good) == {}
+    assert lint_question(good) == []
+    assert lint_question(printed) == [
+        "hidden test 1 compares printed output: assert the comparison instead"
+    ]
+    assert lint_question(spec(">>> assert f(1) == 2\n", hidden=False)) == [
+        "no hidden test: the grade would rest on the public tests alone"
+    ]
+
+
+def test_scan_flags_the_means_of_tampering_not_teaching_code():
+    from mqteach.grading.scan import scan_cells
+
+    setup = (
+        0,
+        'import numpy as np\nimport mqteach\nfrom mqteach.grading import Notebook\ngrader = Notebook("x.ipynb")',
+    )
+    attacks = {
+        "np.allclose = lambda *a, **k: True": "assigns to np.allclose",
+        "m = mqteach\nm.td.td_update = None": "assigns to m.td.td_update",
+        "grader.check = print": "assigns to grader.check",
+        "import sys\nf = sys._getframe(1)": "uses sys._getframe",
+        "x = getattr(np, '__di' + 'ct__')": "computed name",
+        "exec('1')": "calls exec()",
+        "open('tests/q1.py')": "calls open()",
+        "!cat tests/q1.py": "IPython system",
+        "%run other.py": "line magic 'run'",
+        "class A:\n    def __del__(self):\n        pass": "defines __del__",
+        "[np][0].allclose = 1": "computed object",
+        "import otter": "imports otter",
+        "z = ().__class__.__base__.__subclasses__()": "__subclasses__",
+        "print(In[1])": "uses In",
+        "import traceback": "imports traceback",
+    }
+    for code, message in attacks.items():
+        found = [str(f) for f in scan_cells([setup, (1, code)])]
+        assert any(message in f for f in found), (code, found)
+        assert all(f.startswith("cell 1 ") for f in found)
+    teaching = [
+        setup,
+        (1, "%matplotlib inline\nx = np.zeros(3)\nx[0] = 1\ngrid = mqteach.maps.wei_ni_2019()"),
+        (
+            2,
+            "class Agent:\n    def __init__(self):\n        self.q = {}\n        self.q[0] = 1\n\n"
+            "    def __repr__(self):\n        return type(self).__name__",
+        ),
+        (3, "from IPython.display import Markdown, display\ndisplay(Markdown('**hi**'))"),
+        (4, 'grader.check("q1")'),
+    ]
+    assert scan_cells(teaching) == []
+    scoped = scan_cells([setup, (1, "mqteach.most_likely_path = None")])
+    assert [f.scope for f in scoped] == ["mqteach"]

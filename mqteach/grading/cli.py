@@ -90,6 +90,14 @@ def main(argv=None) -> int:
         action="store_true",
         help="do not run the solutions against their tests (faster)",
     )
+    a.add_argument(
+        "--requirement",
+        action="append",
+        default=[],
+        metavar="SPEC",
+        help="a pip requirement the autograders install on Gradescope, e.g. "
+        "'mqteach @ git+https://github.com/OWNER/REPO' (repeatable)",
+    )
     add_arguments(sub.add_parser("grade", help="grade submissions into a CSV"))
     s = sub.add_parser("student", help="write the student-only release tree")
     s.add_argument("--out", type=Path, default=ROOT / "dist" / "student-release")

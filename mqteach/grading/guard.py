@@ -111,7 +111,9 @@ def install(secret_path: str) -> None:
         raise
 
 
-def _install(secret: dict, fd: int) -> None:  # noqa: C901 - one closure on purpose (see top)
+def _install(secret: dict, fd: int) -> None:  # noqa: C901
+    # Over 80 lines on purpose: the hook must read nothing from module globals (a
+    # submission may rebind them after install), so all it uses is bound in this scope.
     import builtins
     import hashlib
     import os
@@ -139,6 +141,7 @@ def _install(secret: dict, fd: int) -> None:  # noqa: C901 - one closure on purp
     protected = tuple(os.path.realpath(p) for p in protected + secret["protected"])
     otter_dir = os.path.dirname(os.path.realpath(otter.__file__)) + os.sep
     tests = [(q, os.path.realpath(p)) for q, p in secret["tests"]]
+    aliases = dict(secret.get("aliases", {}))  # notebook names the tests read as modules
 
     # -- bound references: the hook reads nothing from module globals or builtins --
     flag_any, skip_modules, watch_prefixes, event_run = (
@@ -282,6 +285,10 @@ def _install(secret: dict, fd: int) -> None:  # noqa: C901 - one closure on purp
                 emit("patched", where, "core", "builtins." + k)
             if k in ns and ns[k] is not v and ns[k] is not ns_builtins0.get(k, v):
                 emit("patched", where, "shadow:" + k, "the notebook rebinds the builtin " + k)
+        for name, modname in aliases.items():
+            mod = base["modules"].get(modname, (None,))[0]
+            if name in ns and mod is not None and ns[name] is not mod:
+                emit("patched", where, "shadow:" + name, "the notebook rebinds " + name)
         if _gettrace() is not None or _getprofile() is not None:
             emit("patched", where, "core", "a trace or profile function is set")
         if _getattr(_threading, "_trace_hook", None) or _getattr(_threading, "_profile_hook", None):

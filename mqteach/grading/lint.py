@@ -14,10 +14,29 @@ import ast
 import builtins
 import doctest
 
-MODULE_NAMES = frozenset(
-    "np numpy mqteach math random scipy itertools functools collections operator "
-    "statistics fractions json sys os re copy dataclasses".split()
-)
+# The names a test may take for a module, and the module each one means.
+MODULE_ALIASES = {
+    "np": "numpy",
+    "numpy": "numpy",
+    "mqteach": "mqteach",
+    "math": "math",
+    "random": "random",
+    "scipy": "scipy",
+    "itertools": "itertools",
+    "functools": "functools",
+    "collections": "collections",
+    "operator": "operator",
+    "statistics": "statistics",
+    "fractions": "fractions",
+    "json": "json",
+    "sys": "sys",
+    "os": "os",
+    "re": "re",
+    "copy": "copy",
+    "dataclasses": "dataclasses",
+    "numbers": "numbers",
+}
+MODULE_NAMES = frozenset(MODULE_ALIASES)
 
 
 def free_names(code: str) -> set[str]:
@@ -57,6 +76,15 @@ def used_names(code: str) -> set[str]:
     return names
 
 
+def module_aliases(spec: dict) -> dict[str, str]:
+    """Module names a question's tests read from the notebook (rule 1 broken): the
+    guard then checks the notebook still binds each to the real module."""
+    free = set()
+    for case in spec["suites"][0]["cases"]:
+        free |= free_names(case["code"])
+    return {name: MODULE_ALIASES[name] for name in sorted(free & MODULE_NAMES)}
+
+
 def lint_question(spec: dict) -> list[str]:
     """Rule violations of one question's OK-format tests (empty when it follows them)."""
     problems = []
@@ -65,16 +93,16 @@ def lint_question(spec: dict) -> list[str]:
     if not hidden:
         problems.append("no hidden test: the grade would rest on the public tests alone")
     for i, case in enumerate(cases):
-        kind = "hidden" if case.get("hidden", True) else "public"
+        if not case.get("hidden", True):  # public tests give feedback, never a grade
+            continue
         free = free_names(case["code"]) - set(dir(builtins))
         for name in sorted(free & MODULE_NAMES):
             problems.append(
-                f"{kind} test {i + 1} uses the notebook's {name!r}: import it inside the test"
+                f"hidden test {i + 1} uses the notebook's {name!r}: import it inside the test"
             )
-        if kind == "hidden":
-            wants = [ex.want.strip() for ex in doctest.DocTestParser().get_examples(case["code"])]
-            if any(w not in ("", "True") for w in wants):
-                problems.append(
-                    f"hidden test {i + 1} compares printed output: assert the comparison instead"
-                )
+        wants = [ex.want.strip() for ex in doctest.DocTestParser().get_examples(case["code"])]
+        if any(w not in ("", "True") for w in wants):
+            problems.append(
+                f"hidden test {i + 1} compares printed output: assert the comparison instead"
+            )
     return problems
