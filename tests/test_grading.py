@@ -309,6 +309,7 @@ def test_student_release_has_no_solutions_or_hidden_tests(built, tmp_path):
     names = {p.name for p in out.iterdir()}
     assert {"mqteach", "notebooks", "binder", "README.md", "pyproject.toml", "LICENSE"} <= names
     assert not names & {"instructor", "dist", "tests"}
+    assert '".[dev]"' not in (out / "Makefile").read_text()  # students skip Otter's 0.5 GB
     assert leaks(out, ROOT / "dist" / "autograder") == []
     assert leaks(out, tmp / "dist" / "autograder") == []
     # the check can fail: a solution and a hidden test planted into a copy are found

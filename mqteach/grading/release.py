@@ -1,7 +1,8 @@
 """``make student``: the tree a course publishes (and points Binder at).
 
 dist/student-release/ holds the package, the student notebooks, binder/, the README,
-pyproject.toml, LICENSE and the Makefile (for ``make lab``); never instructor/, dist/,
+pyproject.toml, LICENSE and the Makefile (for ``make lab``, installing the package
+without the dev and instructor extras); never instructor/, dist/,
 tests/ (the hidden tests, the solutions, the fixtures). :func:`leaks` is the check the
 tests run on it: no solution marker in a notebook or source line and no line of any
 hidden test of dist/autograder.
@@ -44,6 +45,10 @@ def student_release(out: Path = ROOT / "dist" / "student-release", root: Path = 
             shutil.copytree(src, out / name, ignore=IGNORE)
         elif src.exists():
             shutil.copy2(src, out / name)
+    makefile = out / "Makefile"
+    if makefile.exists():  # students run `make lab`: the package, not the dev/instructor tools
+        text = makefile.read_text(encoding="utf-8")
+        makefile.write_text(text.replace('-e ".[dev]"', "-e ."), encoding="utf-8")
     found = leaks(out, root / "dist" / "autograder")
     if found:
         shutil.rmtree(out)
