@@ -24,7 +24,7 @@ def _require_otter() -> None:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """``mqteach grade SUBMISSION... [--out grades.csv] [--timeout S]``."""
-    from ..argtypes import output_file, real
+    from ..argtypes import integer, output_file, real
 
     parser.add_argument(
         "submissions",
@@ -44,6 +44,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=real(0, 86400, low_open=True, unit="seconds"),
         default=900.0,
         help="seconds one submission may run (default 900)",
+    )
+    parser.add_argument(
+        "--jobs",
+        type=integer(1),
+        default=1,
+        help="submissions graded at the same time (default 1; each runs its own kernel)",
     )
     parser.add_argument(
         "--autograder",
@@ -68,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
     _require_otter()
     from .grade import grade
 
-    rows = grade(args.submissions, args.out, args.autograder, args.timeout)
+    rows = grade(args.submissions, args.out, args.autograder, args.timeout, args.jobs)
     totals = [r for r in rows if r["question"] == "TOTAL (auto-graded)"]
     errors = sum(r["question"].startswith("ERROR") for r in rows)
     print(f"graded {len(totals)} submissions ({errors} could not be graded); wrote {args.out}")

@@ -321,23 +321,25 @@ def grade_one(
     return Outcome(label, name, points, notes), assignment
 
 
-def grade(paths, out: Path | None, autograder_dir: Path, timeout: float) -> list[dict]:
-    """Grade every submission; write the CSV (when ``out``); return its rows."""
+def grade(
+    paths, out: Path | None, autograder_dir: Path, timeout: float, jobs: int = 1
+) -> list[dict]:
+    """Grade every submission (``jobs`` at a time); write the CSV (when ``out``); return
+    its rows, in the order of the submissions."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from tqdm.auto import tqdm
+
     known = load_assignments(autograder_dir)
     if not known:
         raise FileNotFoundError(f"no autograder zips in {autograder_dir}: run `make assign` first")
     files = expand(paths)
-    rows = []
-    try:
-        from tqdm.auto import tqdm
-    except ImportError:  # pragma: no cover - tqdm is a dependency
-
-        def tqdm(x, **_):
-            return x
-
-    for f in tqdm(files, desc="grading", unit="submission", disable=len(files) < 2):
-        outcome, assignment = grade_one(f, known, timeout)
-        rows += outcome.rows(assignment)
+    with ThreadPoolExecutor(max_workers=max(1, int(jobs))) as pool:  # each one is a subprocess
+        graded = pool.map(lambda f: grade_one(f, known, timeout), files)
+        bar = tqdm(
+            graded, total=len(files), desc="grading", unit="submission", disable=len(files) < 2
+        )
+        rows = [row for outcome, assignment in bar for row in outcome.rows(assignment)]
     if out is not None:
         from ..outputs import atomic_file
 
