@@ -9,8 +9,10 @@ import textwrap
 
 import numpy as np
 import pytest
+from conftest import case_id
 
 import mqteach
+from mqteach.baselines.ompl_planners import PLANNERS
 from mqteach.baselines.plan import continuous_path_cost
 from mqteach.continuous import ContinuousWorld
 from mqteach.gridworld import GridWorld
@@ -18,7 +20,6 @@ from mqteach.gridworld import GridWorld
 needs_ompl = pytest.mark.skipif(
     importlib.util.find_spec("ompl") is None, reason="the ompl wheel is not installed here"
 )
-PLANNERS = ("RRTConnect", "RRTstar", "InformedRRTstar", "BITstar", "PRMstar")
 SMALL = {"RRTConnect": 100_000, "RRTstar": 400, "InformedRRTstar": 400, "BITstar": 800,
          "PRMstar": 300}  # fmt: skip
 
@@ -302,7 +303,7 @@ OMPL_BAD = [
 
 
 @needs_ompl
-@pytest.mark.parametrize(("kwargs", "error", "match"), OMPL_BAD, ids=repr)
+@pytest.mark.parametrize(("kwargs", "error", "match"), OMPL_BAD, ids=case_id)
 def test_bad_input(world, kwargs, error, match):
     from mqteach.baselines.ompl_planners import plan_ompl
 
