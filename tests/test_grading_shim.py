@@ -177,3 +177,26 @@ def test_scan_flags_the_means_of_tampering_not_teaching_code():
     assert scan_cells(teaching) == []
     scoped = scan_cells([setup, (1, "mqteach.most_likely_path = None")])
     assert [f.scope for f in scoped] == ["mqteach"]
+
+
+def test_the_guards_hook_reads_no_global_name():
+    """Everything the guard runs after install is bound in install's scope: a submission
+    that rebinds a module attribute or a builtin cannot change what the guard does."""
+    import dis
+    import types
+
+    from mqteach.grading import guard
+
+    def nested(code):
+        for const in code.co_consts:
+            if isinstance(const, types.CodeType):
+                yield const
+                yield from nested(const)
+
+    functions = list(nested(guard._install.__code__))
+    assert {"hook", "run_tests", "compare", "record", "score"} <= {c.co_name for c in functions}
+    for code in functions:
+        names = {
+            i.argval for i in dis.get_instructions(code) if i.opname in ("LOAD_GLOBAL", "LOAD_NAME")
+        }
+        assert names == set(), f"{code.co_name} reads the globals {sorted(names)}"
