@@ -82,7 +82,11 @@ def decide(assignment: Assignment, records, findings) -> tuple[dict[str, float],
             notes.append(text)
         elif kind == "patched":
             where, scope, what = rec[1], rec[2], rec[3]
-            text = f"guard: changed {what}" + (f" (while testing {where})" if where != "-" else "")
+            text = (
+                "guard: "
+                + (what if what.startswith(("the notebook", "a ")) else f"changed {what}")
+                + (f" (while testing {where})" if where != "-" else "")
+            )
             hit = affected(where, scope)
             for q in hit:
                 zeroed.setdefault(q, text)
