@@ -31,6 +31,10 @@ COMMANDS = {
         "mqteach.driftworld.cli",
         "evaluate controllers in the pymunk drift world; print the table",
     ),
+    "grade": (
+        "mqteach.grading.cli",
+        "grade submitted notebooks with the hidden tests; write grades.csv (instructors)",
+    ),
 }
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 EXIT_STATUS = """exit status:
