@@ -31,6 +31,8 @@ def animate_episodes(
     (:func:`~mqteach.driftworld.figures.draw_current`), the robot as a disc of its
     radius (``robot``, default ``Robot()``). ``anim.frame_steps`` lists the step
     shown in each frame."""
+    # Over 80 lines with its docstring: the panels' artists and the frame update that moves
+    # them share one closure (FuncAnimation's shape); split, they would travel as a record.
     from matplotlib.animation import FuncAnimation
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
