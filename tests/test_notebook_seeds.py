@@ -35,11 +35,18 @@ def run_with(path: Path, **params):
     cell = nbformat.v4.new_code_cell(injected)
     cell.metadata["tags"] = ["injected-parameters"]
     nb.cells.insert(i + 1, cell)
+    # The kernel's own high-water mark: VmHWM belongs to the process image since its exec
+    # (ru_maxrss would include what the forking pytest worker held). macOS has no /proc.
     nb.cells.append(
         nbformat.v4.new_code_cell(
-            "import resource as _r, sys as _s\n"
-            "_kb = _r.getrusage(_r.RUSAGE_SELF).ru_maxrss\n"
-            f"print({MEMORY_MARK!r} + str(_kb / 1024 if _s.platform != 'darwin' else _kb / 2**20))"
+            "import pathlib as _p, resource as _r, sys as _s\n"
+            "_st = _p.Path('/proc/self/status')\n"
+            "if _st.exists():\n"
+            "    _mb = int(next(l for l in _st.read_text().splitlines()"
+            " if l.startswith('VmHWM')).split()[1]) / 1024\n"
+            "else:\n"
+            "    _mb = _r.getrusage(_r.RUSAGE_SELF).ru_maxrss / 2**20\n"
+            f"print({MEMORY_MARK!r} + str(_mb))"
         )
     )
     resources = {"metadata": {"path": str(path.parent)}}
