@@ -507,12 +507,21 @@ def lab(lab_server):
     stop_kernels(lab_server)
 
 
+def last_check(stem: str) -> str:
+    """The question of the notebook's last ``grader.check`` (its verdict is the last output)."""
+    import json
+
+    nb = json.loads((ROOT / "notebooks" / f"{stem}.ipynb").read_text())
+    sources = ["".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "code"]
+    return re.findall(r'grader\.check\("(q\d+)"\)', "\n".join(sources))[-1]
+
+
 def test_notebook_04_in_jupyterlab(page, lab):
     lab_server = lab
     with screenshot_on_failure(page, "notebook_04_jupyterlab"):
         open_in_lab(page, lab_server, "04_weights_and_tradeoffs.ipynb")
-        # The last cell's report appears only if every cell before it ran without error.
-        page.get_by_text(re.compile(r"04_weights_and_tradeoffs: 0 / \d+ points")).wait_for(
+        # The last cell's verdict appears only if every cell before it ran without error.
+        page.get_by_text(f"{last_check('04_weights_and_tradeoffs')} results:").wait_for(
             timeout=RUN_TIMEOUT
         )
         check_weights_explorer(page, "JupyterLab")
