@@ -34,7 +34,11 @@ def site(tmp_path_factory) -> Path:
         capture_output=True,
         text=True,
     )
-    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    if done.returncode != 0:
+        # Sphinx's own lines (errors, warnings), not the kernels' start-up chatter.
+        log = (done.stdout + done.stderr).splitlines()
+        hits = [line for line in log if "ERROR" in line or "WARNING" in line or "Error" in line]
+        pytest.fail("make docs failed:\n" + "\n".join((hits or log)[-60:]))
     return out
 
 
