@@ -130,11 +130,15 @@ def check_weights(weights, n_objectives: int) -> np.ndarray:
         raise ValueError(f"weights must be finite, got {short_repr(weights)}")
     if np.any(w < 0):
         raise ValueError(f"weights must be >= 0, got {short_repr(weights)}")
-    total = w.sum()
+    with np.errstate(over="ignore"):  # an overflowing sum is handled below
+        total = w.sum()
     if total <= 0:
         raise ValueError(
             f"weights must not all be zero (they are normalised), got {short_repr(weights)}"
         )
+    if not np.isfinite(total):  # e.g. (1e308, 1e308): the sum overflows, the shares do not
+        w = w / w.max()
+        total = w.sum()
     return w / total
 
 

@@ -90,3 +90,9 @@ def test_check_real_accepts_exactly_the_finite_numbers_in_range(x, a, b):
     else:
         with pytest.raises(ValueError, match="x must be a finite number"):
             check_real("x", x, low, high)
+
+
+def test_huge_weights_keep_their_shares():
+    # The sum of (1e308, 1e308) overflows; the trade-off is still half and half.
+    assert check_weights([1e308, 1e308], 2).tolist() == [0.5, 0.5]
+    assert check_weights([1e308, 0.0], 2).tolist() == [1.0, 0.0]
