@@ -21,6 +21,7 @@ import pytest
 from mqteach import maps, policy_evaluation, value_iteration
 from mqteach.claims import SETTLE_TOL
 from mqteach.experiment import run_seeds
+from mqteach.grading.assign import ASSIGNMENT_CONFIG
 from mqteach.learner import train
 from mqteach.measures import expected_steps
 from mqteach.metrics import policy_agreement, visit_coverage
@@ -31,16 +32,7 @@ ROOT = Path(__file__).resolve().parents[1]
 NAME = "03_exploration"
 STRATEGIES = ("epsilon-greedy", "adaptive-epsilon", "softmax")
 W = (0.5, 0.5)
-CONFIG = """# ASSIGNMENT CONFIG
-name: {name}
-init_cell: false
-check_all_cell: false
-export_cell: false
-solutions_pdf: false
-run_tests: true
-tests:
-  files: false
-  ok_format: true"""
+CONFIG = ASSIGNMENT_CONFIG  # the one definition, which make assign checks
 
 
 # --------------------------------------------------------------- the assignment source

@@ -39,6 +39,18 @@ SOURCE_GLOB = "[0-9][0-9]_*.ipynb"
 SOLUTION_MARKERS = ("BEGIN SOLUTION", "END SOLUTION", "# SOLUTION", "# HIDDEN")
 KERNELSPEC = {"display_name": "Python 3 (ipykernel)", "language": "python", "name": "python3"}
 KEEP_CELL_METADATA = ("deletable", "editable", "tags")
+# The first cell of every source (instructor/README.md): tests kept in the notebook's
+# metadata in OK format, and the project's own setup cell instead of Otter's init cell.
+ASSIGNMENT_CONFIG = """# ASSIGNMENT CONFIG
+name: {name}
+init_cell: false
+check_all_cell: false
+export_cell: false
+solutions_pdf: false
+run_tests: true
+tests:
+  files: false
+  ok_format: true"""
 
 
 class AssignError(RuntimeError):
@@ -181,6 +193,12 @@ def check_student(text: str, tests: dict[str, dict], name: str) -> None:
 def build(source: Path, out_dir: Path, run_tests: bool = True) -> dict:
     """Assign one source; return {'student': text, 'solution': text, 'zip': path, 'manifest'}."""
     stem = source.stem
+    first = nbformat.read(source, 4).cells[0]
+    if first.cell_type != "raw" or first.source.strip() != ASSIGNMENT_CONFIG.format(name=stem):
+        raise AssignError(
+            f"{source.name}: the first cell must be the raw assignment config "
+            f"(mqteach.grading.assign.ASSIGNMENT_CONFIG with name: {stem})"
+        )
     otter_assign(source, out_dir, run_tests=run_tests)
     student = dumps(normalise(nbformat.read(out_dir / "student" / f"{stem}.ipynb", 4)))
     solution = dumps(normalise(nbformat.read(out_dir / "autograder" / f"{stem}.ipynb", 4)))
