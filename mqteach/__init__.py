@@ -9,21 +9,21 @@ from __future__ import annotations
 
 from importlib import import_module
 
-from . import maps
-from .actions import ARROWS_8, MOVES_8, NAMES_8
-from .config import TrainConfig
-from .dp import DEFAULT_GAMMA, Solution, improper_states, policy_evaluation, value_iteration
-from .gridworld import GridWorld
-from .momdp import MOMDP, Outcomes
-from .pareto import ParetoFront, pareto_front
-from .paths import most_likely_path
+from .model import maps
+from .model.actions import ARROWS_8, MOVES_8, NAMES_8
+from .learn.config import TrainConfig
+from .exact.dp import DEFAULT_GAMMA, Solution, improper_states, policy_evaluation, value_iteration
+from .model.gridworld import GridWorld
+from .model.momdp import MOMDP, Outcomes
+from .exact.pareto import ParetoFront, pareto_front
+from .exact.paths import most_likely_path
 from .registration import register_when_gymnasium_loads
-from .rewards import OBJECTIVES, safety_penalty
+from .model.rewards import OBJECTIVES, safety_penalty
 
 # Below: the functions a student derives, the very lines the learner runs (Algorithm 1).
 # ``mqteach.sof`` is the function; its module's other names: ``from mqteach.sof import``.
-from .schedules import Constant, ExponentialDecay, LinearDecay, VisitCount
-from .selection import (
+from .learn.schedules import Constant, ExponentialDecay, LinearDecay, VisitCount
+from .learn.selection import (
     epsilon_greedy,
     epsilon_greedy_probs,
     greedy,
@@ -33,8 +33,8 @@ from .selection import (
     softmax,
     softmax_probs,
 )
-from .sof import sof
-from .td import td_update
+from .model.sof import sof
+from .learn.td import td_update
 
 __version__ = "0.1.0"
 

@@ -22,7 +22,7 @@ import os
 import tempfile
 from pathlib import Path
 
-from .config import FIELDS
+from .learn.config import FIELDS
 from .validation import check_positive_int, check_real, describe_range
 
 

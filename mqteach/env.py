@@ -12,9 +12,9 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from .config import DEFAULT_MAX_STEPS
-from .gridworld import GridWorld
-from .momdp import as_mdp
+from .learn.config import DEFAULT_MAX_STEPS
+from .model.gridworld import GridWorld
+from .model.momdp import as_mdp
 from .registration import ENV_ID, register_envs
 from .validation import check_positive_int, short_repr
 
@@ -75,7 +75,7 @@ class DriftGridEnv(gym.Env):
         self, model=None, max_episode_steps: int | None = DEFAULT_MAX_STEPS, render_mode=None
     ):
         if model is None:
-            from .maps import wei_ni_2019
+            from .model.maps import wei_ni_2019
 
             model = wei_ni_2019()
         self.mdp = as_mdp(model)

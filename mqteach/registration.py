@@ -29,7 +29,7 @@ import importlib.util
 import sys
 import warnings
 
-from .config import DEFAULT_MAX_STEPS  # the step limit of training and of the env
+from .learn.config import DEFAULT_MAX_STEPS  # the step limit of training and of the env
 
 ENV_ID = "mqteach/DriftGrid-v0"
 

@@ -46,10 +46,10 @@ import time
 
 import numpy as np
 
-from ..actions import move_length
-from ..config import DEFAULT_WEIGHTS
-from ..drift import land
-from ..gridworld import GridWorld
+from ..model.actions import move_length
+from ..learn.config import DEFAULT_WEIGHTS
+from ..model.drift import land
+from ..model.gridworld import GridWorld
 from ..validation import check_real, check_weights
 from .plan import Plan, grid_path_cost, unsolved
 

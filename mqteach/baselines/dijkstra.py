@@ -15,7 +15,7 @@ import heapq
 
 import numpy as np
 
-from ..momdp import MOMDP
+from ..model.momdp import MOMDP
 from ..validation import check_weights
 
 

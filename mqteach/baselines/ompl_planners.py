@@ -86,9 +86,9 @@ except ImportError as exc:
 
 import numpy as np
 
-from ..config import DEFAULT_WEIGHTS
-from ..continuous import ContinuousWorld
-from ..gridworld import GridWorld
+from ..learn.config import DEFAULT_WEIGHTS
+from ..model.continuous import ContinuousWorld
+from ..model.gridworld import GridWorld
 from ..validation import check_flag, check_nonnegative, check_weights, short_repr
 from .danger_field import danger_raster
 from .plan import Plan, continuous_path_cost, unsolved

@@ -21,7 +21,7 @@ import importlib.util
 import sys
 
 from .. import argtypes
-from ..config import FIELDS
+from ..learn.config import FIELDS
 from ..outputs import atomic_file
 from ..validation import check_weights
 from .currents import CURRENTS
@@ -128,7 +128,7 @@ def check_arguments(args, parser: argparse.ArgumentParser) -> None:
 def run(args) -> int:
     import mqteach
 
-    from ..continuous import ContinuousWorld
+    from ..model.continuous import ContinuousWorld
     from .evaluate import format_table, summarise, sweep
     from .lineup import Lineup
 

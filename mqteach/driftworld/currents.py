@@ -267,7 +267,7 @@ def make_current(name: str, world, strength, seed=0, **options) -> Current:
     gyre's phase); ``options`` go to the
     field's class (``gust``, ``direction``, ``centre``, ``core``, ``period``, ...).
     """
-    from ..continuous import ContinuousWorld
+    from ..model.continuous import ContinuousWorld
 
     if not isinstance(name, str) or name not in _CLASSES:
         raise ValueError(f"current must be one of {list(CURRENTS)}, got {_show(name)}")

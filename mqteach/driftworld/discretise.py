@@ -40,7 +40,7 @@ import math
 
 import numpy as np
 
-from ..actions import MOVES_8
+from ..model.actions import MOVES_8
 from .robot import Robot
 
 SUBSAMPLES = 3  # per axis, points averaged in each cell

@@ -27,7 +27,7 @@ from __future__ import annotations
 from importlib import import_module
 
 from .._checks import _show, check_weights
-from ..config import DEFAULT_EPISODES, DEFAULT_WEIGHTS
+from ..learn.config import DEFAULT_EPISODES, DEFAULT_WEIGHTS
 from .controllers import LearnedPolicy, PlanFollower, ReplanningAStar
 from .currents import make_current
 from .discretise import discretise
@@ -202,10 +202,10 @@ class Lineup:
 
     def _solve(self, grid, label: str, seed: int):
         if label == "optimal":
-            from ..dp import value_iteration
+            from ..exact.dp import value_iteration
 
             return value_iteration(grid.mdp, self.weights)
-        from ..learner import train
+        from ..learn.learner import train
 
         return train(grid, weights=self.weights, strategy=label, episodes=self.episodes, seed=seed)
 

@@ -24,7 +24,7 @@ def _rng(seed: int) -> np.random.Generator:
 
 
 def _momdp(P, R, terminal, start, objectives=None):
-    from mqteach.momdp import MOMDP
+    from mqteach.model.momdp import MOMDP
 
     return MOMDP(
         np.asarray(P, dtype=float),

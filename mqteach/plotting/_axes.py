@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..gridworld import GridWorld
+from ..model.gridworld import GridWorld
 
 
 def _figure_and_axes(ax, figsize=(5.0, 5.0)):

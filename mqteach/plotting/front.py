@@ -7,7 +7,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from .._checks import _show
-from ..rewards import OBJECTIVES
+from ..model.rewards import OBJECTIVES
 from ._axes import _figure_and_axes
 from .colors import STRATEGY_COLORS, WRONG_COLOR, color_of
 

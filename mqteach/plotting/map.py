@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..gridworld import GridWorld
-from ..rewards import OBJECTIVES
+from ..model.gridworld import GridWorld
+from ..model.rewards import OBJECTIVES
 from ._axes import _check_grid, _figure_and_axes, _frame, _register_inline_display
 from .colors import GOAL_COLOR, START_COLOR
 
@@ -151,7 +151,7 @@ def plot_visits(grid: GridWorld, visits, ax=None, at_least: int = 1):
     from matplotlib import colormaps
     from matplotlib.colors import LogNorm
 
-    from ..metrics import visit_coverage
+    from ..study.metrics import visit_coverage
 
     grid = _check_grid(grid)
     v = np.asarray(visits, dtype=float)

@@ -7,7 +7,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from .._checks import _show
-from ..gridworld import GridWorld
+from ..model.gridworld import GridWorld
 from ._axes import _check_grid, _figure_and_axes, _has_map
 from .colors import colors_for
 from .map import plot_map

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..gridworld import GridWorld
+from ..model.gridworld import GridWorld
 from ..validation import check_actions
 from ._axes import _check_grid, _figure_and_axes, _frame, _has_map
 from .colors import ARROW_COLOR, ARROW_LENGTH, WRONG_COLOR

@@ -18,14 +18,14 @@ import time
 
 import numpy as np
 
-from ..config import DEFAULT_WEIGHTS
+from ..learn.config import DEFAULT_WEIGHTS
 from ..validation import check_nonnegative, check_positive_int
 
 
 def grid_or_default(grid):
     """The widget's grid: ``grid`` (a GridWorld) or, if None, the default map."""
-    from ..gridworld import GridWorld
-    from ..maps import wei_ni_2019
+    from ..model.gridworld import GridWorld
+    from ..model.maps import wei_ni_2019
 
     grid = wei_ni_2019() if grid is None else grid
     if not isinstance(grid, GridWorld):

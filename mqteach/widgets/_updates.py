@@ -23,8 +23,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..actions import ARROWS_8, NAMES_8
-from ..td import td_error, td_target
+from ..model.actions import ARROWS_8, NAMES_8
+from ..learn.td import td_error, td_target
 
 
 class Update(NamedTuple):
@@ -64,7 +64,7 @@ def snapshot(agent):
 def explain(agent, tr, before) -> Update:
     """The :class:`Update` of the agent's step ``tr`` (a Transition), given the
     :func:`snapshot` taken just before it."""
-    from ..schedules import visit_count_rate
+    from ..learn.schedules import visit_count_rate
 
     job = agent.job
     s, a, s2 = tr.state, tr.action, tr.next_state

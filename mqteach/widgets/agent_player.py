@@ -23,7 +23,7 @@ from collections import deque
 
 import numpy as np
 
-from ..config import DEFAULT_ALPHA, DEFAULT_EPISODES, DEFAULT_GAMMA, DEFAULT_SEED, DEFAULT_WEIGHTS
+from ..learn.config import DEFAULT_ALPHA, DEFAULT_EPISODES, DEFAULT_GAMMA, DEFAULT_SEED, DEFAULT_WEIGHTS
 from ._common import Debouncer, LiveWidget, message_html, number_html
 from ._player_figure import PlayerFigure
 from ._updates import Update, explain, snapshot, transition_html
@@ -204,7 +204,7 @@ class AgentPlayer(LiveWidget):
 
     # ------------------------------------------------------------- internals
     def _new_agent(self) -> None:
-        from ..agent import Agent
+        from ..learn.agent import Agent
 
         self.agent = Agent(self.mdp, **self._settings)
         self._history: deque[Update] = deque(maxlen=HISTORY)
@@ -213,7 +213,7 @@ class AgentPlayer(LiveWidget):
         self._q_init = float(self.agent.config.q_init)
 
     def _warm_up(self) -> None:
-        from ..agent import Agent
+        from ..learn.agent import Agent
 
         with _LOADING:
             if _LOADED.is_set():
@@ -246,8 +246,8 @@ class AgentPlayer(LiveWidget):
 
     def _optimal_steps(self) -> float:
         """The expected steps of the DP-optimal policy (the curve's reference line)."""
-        from ..dp import value_iteration
-        from ..experiment import expected_steps
+        from ..exact.dp import value_iteration
+        from ..study.experiment import expected_steps
 
         cfg = self.agent.config
         sol = value_iteration(self.mdp, self.agent.weights, cfg.gamma)
@@ -328,11 +328,11 @@ class AgentPlayer(LiveWidget):
 
 def _model(model):
     """(grid or None, mdp) of the player's ``model`` argument."""
-    from ..gridworld import GridWorld
-    from ..momdp import MOMDP
+    from ..model.gridworld import GridWorld
+    from ..model.momdp import MOMDP
 
     if model is None:
-        from ..maps import wei_ni_2019
+        from ..model.maps import wei_ni_2019
 
         model = wei_ni_2019()
     if isinstance(model, GridWorld):

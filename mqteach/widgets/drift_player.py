@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import time
 
-from ..config import DEFAULT_EPISODES
+from ..learn.config import DEFAULT_EPISODES
 from ._common import Debouncer, LiveWidget, message_html
 
 DRIFT_CONTROLLERS = ("A*", "softmax")
@@ -151,9 +151,9 @@ class DriftSideBySide(LiveWidget):
         from ..driftworld.animate import player, side_by_side
 
         if self._lineup is None:
-            from ..continuous import ContinuousWorld
+            from ..model.continuous import ContinuousWorld
             from ..driftworld.lineup import Lineup
-            from ..maps import wei_ni_2019
+            from ..model.maps import wei_ni_2019
 
             world = ContinuousWorld.from_grid(wei_ni_2019())
             self._lineup = Lineup(

@@ -18,8 +18,8 @@ import numbers
 import numpy as np
 
 from .._checks import _show
-from ..claims import evaluate_claims
-from ..config import (
+from ..study.claims import evaluate_claims
+from ..learn.config import (
     DEFAULT_EPISODES,
     DEFAULT_SEED,
     DEFAULT_STRATEGY,
@@ -27,14 +27,14 @@ from ..config import (
     EXPLORATION,
     FIELDS,
 )
-from ..dp import value_iteration
-from ..experiment import RUNS
-from ..gridworld import GridWorld
-from ..measures import expected_steps
-from ..momdp import as_mdp
-from ..paths import most_likely_path
-from ..strategies import PRESETS, STRATEGY_NAMES
-from ..summary import summarise_run, summarise_strategy
+from ..exact.dp import value_iteration
+from ..study.experiment import RUNS
+from ..model.gridworld import GridWorld
+from ..exact.measures import expected_steps
+from ..model.momdp import as_mdp
+from ..exact.paths import most_likely_path
+from ..learn.strategies import PRESETS, STRATEGY_NAMES
+from ..study.summary import summarise_run, summarise_strategy
 from ._common import Debouncer, LiveWidget, grid_or_default, message_html, number_html, shown
 from ._lab_drawing import LabDrawing
 
@@ -91,8 +91,8 @@ def make_lab_strategy(
     to the floor of :data:`FLOORS` (or to the start value, when that is lower).
     With a strategy's preset values (:data:`LAB_PRESETS`) this is that strategy's
     default (:func:`mqteach.strategies.make_strategy`)."""
-    from ..schedules import Constant, ExponentialDecay
-    from ..strategies import EpsilonGreedy, Softmax, make_strategy
+    from ..learn.schedules import Constant, ExponentialDecay
+    from ..learn.strategies import EpsilonGreedy, Softmax, make_strategy
 
     def schedule(start, rate, floor):
         if rate >= 1.0:
@@ -154,7 +154,7 @@ class ExplorationLab(LabDrawing, LiveWidget):
     ):
         import ipywidgets as widgets
 
-        from ..sof import normalise_weights
+        from ..model.sof import normalise_weights
 
         if strategy not in LAB_STRATEGIES:
             raise ValueError(f"strategy must be one of {LAB_STRATEGIES}, got {strategy!r}")
@@ -239,7 +239,7 @@ class ExplorationLab(LabDrawing, LiveWidget):
     def seeds(self) -> list[int]:
         """The per-run seeds, derived as :func:`mqteach.experiment.run_experiment` does
         (run i here is run i there, for the same root seed)."""
-        from ..experiment import run_seeds
+        from ..study.experiment import run_seeds
 
         return list(run_seeds(int(self.seed.value), int(self.runs.value)))
 
@@ -275,7 +275,7 @@ class ExplorationLab(LabDrawing, LiveWidget):
         return self._optimal_cache[gamma]
 
     def _retrain(self) -> None:
-        from ..learner import train
+        from ..learn.learner import train
 
         self._results = None
         # Sent at once (the comm does not wait for the kernel to be idle): a long

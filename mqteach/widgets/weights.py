@@ -11,12 +11,12 @@ recompute on every slider step.
 from __future__ import annotations
 
 from .. import plotting
-from ..dp import DEFAULT_GAMMA, value_iteration
-from ..gridworld import GridWorld
-from ..momdp import as_mdp
-from ..pareto import pareto_front
-from ..paths import most_likely_path
-from ..rewards import OBJECTIVES
+from ..exact.dp import DEFAULT_GAMMA, value_iteration
+from ..model.gridworld import GridWorld
+from ..model.momdp import as_mdp
+from ..exact.pareto import pareto_front
+from ..exact.paths import most_likely_path
+from ..model.rewards import OBJECTIVES
 from ..validation import check_gamma, check_probability, check_real
 from ._common import (
     DEFAULT_SAFETY_WEIGHT,

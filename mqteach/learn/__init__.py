@@ -1,0 +1,13 @@
+"""Learning: MQ-Learning (the paper's Algorithm 1), where the lines a notebook teaches are
+the lines that run. The TD target and update (:mod:`~mqteach.learn.td`), the selection
+rules (:mod:`~mqteach.learn.selection`) and the strategies that schedule them
+(:mod:`~mqteach.learn.strategies`, :mod:`~mqteach.learn.schedules`), the one record of a
+run's parameters (:mod:`~mqteach.learn.config`), the counter-based random stream
+(:mod:`~mqteach.learn.splitmix`), the compiled loop (:mod:`~mqteach.learn.kernel`),
+:func:`~mqteach.learn.learner.train` and its result (:mod:`~mqteach.learn.learner`), the
+same loop over any Gymnasium environment (:mod:`~mqteach.learn.gymloop`) and one step at
+a time (:mod:`~mqteach.learn.agent`). May import :mod:`mqteach.model`,
+:mod:`mqteach.exact`, the Gymnasium environment (:mod:`mqteach.env`,
+:mod:`mqteach.registration`) and :mod:`mqteach.validation`; never ``study`` or anything
+above (tests/test_architecture.py).
+"""
