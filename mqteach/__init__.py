@@ -9,16 +9,11 @@ from __future__ import annotations
 
 from importlib import import_module
 
-from .model import maps
-from .model.actions import ARROWS_8, MOVES_8, NAMES_8
-from .learn.config import TrainConfig
+from . import _moved
 from .exact.dp import DEFAULT_GAMMA, Solution, improper_states, policy_evaluation, value_iteration
-from .model.gridworld import GridWorld
-from .model.momdp import MOMDP, Outcomes
 from .exact.pareto import ParetoFront, pareto_front
 from .exact.paths import most_likely_path
-from .registration import register_when_gymnasium_loads
-from .model.rewards import OBJECTIVES, safety_penalty
+from .learn.config import TrainConfig
 
 # Below: the functions a student derives, the very lines the learner runs (Algorithm 1).
 # ``mqteach.sof`` is the function; its module's other names: ``from mqteach.sof import``.
@@ -33,44 +28,39 @@ from .learn.selection import (
     softmax,
     softmax_probs,
 )
-from .model.sof import sof
 from .learn.td import td_update
+from .model import maps
+from .model.actions import ARROWS_8, MOVES_8, NAMES_8
+from .model.gridworld import GridWorld
+from .model.momdp import MOMDP, Outcomes
+from .model.rewards import OBJECTIVES, safety_penalty
+from .model.sof import sof
+from .registration import register_when_gymnasium_loads
 
 __version__ = "0.1.0"
 
 _LAZY = {
     "DriftGridEnv": "mqteach.env",
-    "from_toy_text": "mqteach.toy_text",
-    "train": "mqteach.learner",
-    "TrainResult": "mqteach.learner",
-    "Agent": "mqteach.agent",
-    "run_experiment": "mqteach.experiment",
-    "as_mdp": "mqteach.momdp",
-    "deterministic_front": "mqteach.pareto",
+    "from_toy_text": "mqteach.model.toy_text",
+    "train": "mqteach.learn.learner",
+    "TrainResult": "mqteach.learn.learner",
+    "Agent": "mqteach.learn.agent",
+    "run_experiment": "mqteach.study.experiment",
+    "as_mdp": "mqteach.model.momdp",
+    "deterministic_front": "mqteach.exact.pareto",
 }
 
 
 # Submodules loaded on first use: those with heavy imports (matplotlib, ipywidgets,
-# gymnasium, numba, pymunk), and the measuring layer (exact measures, policy metrics,
-# run summaries, the paper's claims): ``mqteach.metrics`` works without an import.
-_LAZY_MODULES = {
-    "measures",
-    "metrics",
-    "summary",
-    "claims",
-    "reach",
-    "plotting",
-    "widgets",
-    "env",
-    "toy_text",
-    "learner",
-    "experiment",
-    "driftworld",
-    "baselines",
-    "validation",
-    "kernel",
-    "agent",
-}
+# gymnasium, numba, pymunk), the study layer, and every module under its path of before
+# the layers (``mqteach.metrics`` is ``mqteach.study.metrics``, see mqteach/_moved.py):
+# ``mqteach.metrics`` works without an import.
+_LAZY_MODULES = {"plotting", "widgets", "env", "driftworld", "baselines", "validation", "study"}
+
+# The old flat paths (``import mqteach.td``, ``from mqteach.sof import sof``) import the
+# module of the layers itself; nothing is imported until one is used.
+_moved.install()
+_moved.alias_loaded(["sof"])  # mqteach.sof is the function; the module is mqteach.model.sof
 
 # Gymnasium >= 1.0 reads no plugin entry points: gym.make's id is registered here, now
 # if Gymnasium is loaded, else when it loads (mqteach.registration; imports nothing).
@@ -80,7 +70,7 @@ register_when_gymnasium_loads()
 def __getattr__(name):
     if name in _LAZY:
         return getattr(import_module(_LAZY[name]), name)
-    if name in _LAZY_MODULES:
+    if name in _LAZY_MODULES or name in _moved.LAYER:
         return import_module(f"mqteach.{name}")
     raise AttributeError(f"module 'mqteach' has no attribute {name!r}")
 

@@ -12,10 +12,9 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from .learn.config import DEFAULT_MAX_STEPS
 from .model.gridworld import GridWorld
 from .model.momdp import as_mdp
-from .registration import ENV_ID, register_envs
+from .registration import DEFAULT_MAX_STEPS, ENV_ID, register_envs
 from .validation import check_positive_int, short_repr
 
 # Colours of the rgb_array rendering (RGB 0-255).

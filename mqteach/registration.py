@@ -29,7 +29,7 @@ import importlib.util
 import sys
 import warnings
 
-from .learn.config import DEFAULT_MAX_STEPS  # the step limit of training and of the env
+DEFAULT_MAX_STEPS = 1000  # the step limit of the env and of training (mqteach.learn.config)
 
 ENV_ID = "mqteach/DriftGrid-v0"
 

@@ -46,8 +46,8 @@ import time
 
 import numpy as np
 
-from ..model.actions import move_length
 from ..learn.config import DEFAULT_WEIGHTS
+from ..model.actions import move_length
 from ..model.drift import land
 from ..model.gridworld import GridWorld
 from ..validation import check_real, check_weights

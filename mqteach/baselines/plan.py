@@ -32,8 +32,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..model.actions import move_length
 from ..learn.config import DEFAULT_WEIGHTS
+from ..model.actions import move_length
 
 
 @dataclass(frozen=True, eq=False)

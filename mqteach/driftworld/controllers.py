@@ -27,8 +27,8 @@ import math
 import numpy as np
 
 from .._checks import _show, check_nonnegative, check_weights
-from ..learn.config import DEFAULT_WEIGHTS
 from ..exact.dp import greedy
+from ..learn.config import DEFAULT_WEIGHTS
 
 
 class ConstantThrust:

@@ -31,9 +31,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..model import reach
-from .dp import DEFAULT_GAMMA, value_iteration
 from ..model.momdp import MOMDP, as_mdp
 from ..validation import _show, check_flag, check_gamma, check_nonnegative, check_positive_int
+from .dp import DEFAULT_GAMMA, value_iteration
 
 DEFAULT_TOL = 1e-7  # relative: an improvement counts if it exceeds tol * the largest |return|
 DEFAULT_MAX_POINTS = 1000

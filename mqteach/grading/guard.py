@@ -77,14 +77,14 @@ def _import_everything():
     """Import what the tests may touch, so the snapshot holds it before student code."""
     import importlib
     import pkgutil
+    from pathlib import Path
 
     import numpy  # noqa: F401
     import numpy.linalg  # noqa: F401
     import numpy.random  # noqa: F401
 
-    import mqteach
-
-    for info in pkgutil.walk_packages(mqteach.__path__, "mqteach.", onerror=lambda name: None):
+    package = [str(Path(__file__).resolve().parents[1])]  # mqteach/, named, not imported
+    for info in pkgutil.walk_packages(package, "mqteach.", onerror=lambda name: None):
         if info.name.endswith(".__main__"):
             continue
         try:

@@ -12,10 +12,6 @@ from __future__ import annotations
 
 import hashlib
 import hmac
-from typing import TYPE_CHECKING
-
-if TYPE_CHECKING:
-    from .grade import Assignment
 
 
 def _mac(key: bytes, line: str) -> str:
@@ -44,8 +40,11 @@ def parse_report(raw: bytes, key: bytes) -> tuple[list[list[str]], str | None]:
     return records, None
 
 
-def decide(assignment: Assignment, records, findings) -> tuple[dict[str, float], list[str]]:
-    """Points per auto question after zeroing what the findings could have affected."""
+def decide(assignment, records, findings) -> tuple[dict[str, float], list[str]]:
+    """Points per auto question after zeroing what the findings could have affected.
+
+    ``assignment``: a :class:`mqteach.grading.grade.Assignment` (grade imports this
+    module, so the type is named here, not imported)."""
     order = assignment.auto
     points, zeroed, notes = {}, {}, []
     uses_mqteach = {

@@ -19,11 +19,11 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..validation import check_positive_int, check_probability
 from . import kernel
 from .selection import check_tau
 from .splitmix import key_from, wrapping
 from .strategies import make_strategy
-from ..validation import check_positive_int, check_probability
 
 
 class Transition(NamedTuple):
@@ -46,8 +46,8 @@ class Agent:
     a GridWorld, MOMDP or unwrapped DriftGridEnv, a TrainConfig and/or its fields)."""
 
     def __init__(self, model, config=None, *, record_visits: bool = False, **overrides):
-        from .learner import _as_rng, _config, _max_steps, _model_of
         from ..model.sof import normalise_weights
+        from .learner import _as_rng, _config, _max_steps, _model_of
 
         self.config = cfg = _config(config, (), overrides)
         mdp, limit, _ = _model_of(model)

@@ -26,16 +26,16 @@ from typing import Any
 import numpy as np
 
 from ..exact.dp import DEFAULT_GAMMA
-from .schedules import as_alpha
-from .strategies import STRATEGY_NAMES, make_strategy
+from ..registration import DEFAULT_MAX_STEPS  # the environment's step limit, training's too
 from ..validation import check_positive_int, check_probability, check_real, short_repr
 from ..validation import check_seed as check_seed_int
+from .schedules import as_alpha
+from .strategies import STRATEGY_NAMES, make_strategy
 
 DEFAULT_WEIGHTS = (0.5, 0.5)  # (path, safety): the paper's equal trade-off
 DEFAULT_STRATEGY = "softmax"
 DEFAULT_EPISODES = 1000
 DEFAULT_ALPHA = 0.5
-DEFAULT_MAX_STEPS = 1000  # also the environment's step limit (mqteach.env imports it)
 DEFAULT_Q_INIT = 0.0
 DEFAULT_SEED = 0
 

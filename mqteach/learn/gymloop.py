@@ -14,8 +14,8 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from .schedules import alpha_parts, learning_rate
 from ..model.sof import normalise_weights, sof
+from .schedules import alpha_parts, learning_rate
 from .splitmix import key_from, wrapping
 from .strategies import select_action
 from .td import update_table
@@ -48,10 +48,10 @@ def unwrap(env):
 
 
 def train_env(env, cfg, strat, explore, max_steps, rng, record_visits, bar, hit):
-    """Train on ``env`` through ``env.step``; returns a :class:`~mqteach.learner.TrainResult`."""
+    """Train on ``env`` through ``env.step``; returns ``(Q, rec, done, explore, w,
+    stopped)``, of which :func:`mqteach.learn.learner.train` makes its
+    :class:`~mqteach.learn.learner.TrainResult` (so this loop needs nothing above it)."""
     from gymnasium import spaces
-
-    from .learner import make_result
 
     obs_space, act_space = env.observation_space, env.action_space
     if not isinstance(obs_space, spaces.Discrete) or not isinstance(act_space, spaces.Discrete):
@@ -111,7 +111,7 @@ def train_env(env, cfg, strat, explore, max_steps, rng, record_visits, bar, hit)
             if bar is not None:
                 bar(done)
     explore = np.array(explore)
-    return make_result(Q, rec, done, explore, strat, w, cfg, max_steps, None, done < episodes)
+    return Q, rec, done, explore, w, done < episodes
 
 
 def reward_dim(env) -> int:

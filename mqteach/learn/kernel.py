@@ -38,9 +38,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..model.sof import sof, sof_of
 from . import schedules, selection, splitmix, strategies, td
 from .schedules import learning_rate
-from ..model.sof import sof, sof_of
 from .splitmix import uniform, wrapping
 from .strategies import select_action
 from .td import update_table

@@ -39,6 +39,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..exact import dp
+from ..model.gridworld import GridWorld
+from ..model.momdp import MOMDP, as_mdp
+from ..model.sof import normalise_weights
 from .config import (
     DEFAULT_ALPHA,
     DEFAULT_EPISODES,
@@ -47,9 +50,6 @@ from .config import (
     FIELDS,
     TrainConfig,
 )
-from ..model.gridworld import GridWorld
-from ..model.momdp import MOMDP, as_mdp
-from ..model.sof import normalise_weights
 from .splitmix import key_from
 from .strategies import make_strategy
 
@@ -161,7 +161,10 @@ def train(
         if mdp is None:
             from .gymloop import train_env
 
-            return train_env(env, record_visits=record_visits, bar=bar, hit=hit, **args)
+            Q, rec, done, explore, w, stopped = train_env(
+                env, record_visits=record_visits, bar=bar, hit=hit, **args
+            )
+            return make_result(Q, rec, done, explore, strat, w, cfg, max_steps, None, stopped)
         return _train_model(mdp, record_visits=record_visits, bar=bar, hit=hit, **args)
 
 

@@ -34,8 +34,8 @@ import sys
 import numpy as np
 
 from ..model.sof import sof
-from .splitmix import key_from, uniform, wrapping
 from ..validation import check_probability, check_real, short_repr
+from .splitmix import key_from, uniform, wrapping
 
 LARGEST = sys.float_info.max
 

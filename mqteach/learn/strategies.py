@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..validation import short_repr
 from .schedules import Constant, ExponentialDecay, Schedule, as_schedule
 from .selection import (
     epsilon_greedy,
@@ -44,7 +45,6 @@ from .selection import (
     softmax_action,
     softmax_probs,
 )
-from ..validation import short_repr
 
 # The rule codes the learning loop dispatches on (a strategy's ``kind``).
 GREEDY, EPSILON_GREEDY, SOFTMAX, ROULETTE = 0, 1, 2, 3

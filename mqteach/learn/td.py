@@ -20,10 +20,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .selection import greedy_action
 from ..model.sof import normalise_weights, sof, sof_of
-from .splitmix import key_from, wrapping
 from ..validation import check_probability, short_repr
+from .selection import greedy_action
+from .splitmix import key_from, wrapping
 
 
 def target(r, q_next_star, gamma, terminal):

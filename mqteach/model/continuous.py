@@ -16,9 +16,9 @@ from functools import cached_property
 
 import numpy as np
 
+from ..validation import check_nonnegative
 from .gridworld import GridWorld
 from .rewards import safety_penalty
-from ..validation import check_nonnegative
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,7 @@ A GridWorld is immutable: its model, :attr:`GridWorld.mdp`, is built once from t
 sparse :attr:`GridWorld.outcomes` (no (S, A, S) array, whatever the map's size) and
 shared by everyone who asks; edits give a new grid (:meth:`GridWorld.replace`,
 :meth:`GridWorld.with_cell`). A third objective (e.g. energy) is added to the model:
-``grid.mdp.with_objective("energy", mqteach.rewards.energy(grid))``.
+``grid.mdp.with_objective("energy", mqteach.model.energy.energy(grid))``.
 """
 
 from __future__ import annotations
@@ -27,12 +27,12 @@ from functools import cached_property
 
 import numpy as np
 
+from ..validation import _show, check_bool_array, check_nonnegative
 from . import reach
 from .actions import moves
 from .drift import check_drift, check_drift_prob, land_many
 from .momdp import MOMDP, Outcomes
 from .rewards import OBJECTIVES, move_rewards, safety_penalty
-from ..validation import _show, check_bool_array, check_nonnegative
 
 MAP_CHARS = "#SG.123456789"
 

@@ -31,6 +31,7 @@ from functools import cached_property
 
 import numpy as np
 
+from ..validation import _show, check_policy
 from .outcomes import (
     DENSE_LIMIT_BYTES,
     PROB_TOL,
@@ -42,7 +43,6 @@ from .outcomes import (
     check_same_model,
     outcomes_from_dense,
 )
-from ..validation import _show, check_policy
 
 __all__ = ["DENSE_LIMIT_BYTES", "MOMDP", "DenseModelTooLarge", "Outcomes", "as_mdp"]
 
@@ -167,7 +167,7 @@ class MOMDP:
         (S, A, K) per outcome, appended as the last reward component.
 
         The way to add, e.g., energy to a grid:
-        ``grid.mdp.with_objective("energy", mqteach.rewards.energy(grid))``.
+        ``grid.mdp.with_objective("energy", mqteach.model.energy.energy(grid))``.
         """
         out = self.outcomes
         S, A, K = out.shape
@@ -224,13 +224,14 @@ class MOMDP:
 def as_mdp(model, name: str = "model") -> MOMDP:
     """The MOMDP of ``model``: a GridWorld's (built once, ``grid.mdp``) or an MOMDP itself.
     The one dispatch for every function that accepts either; ``name`` is the caller's
-    parameter, for the error."""
+    parameter, for the error. A model that is not an MOMDP gives its own by ``to_mdp()``
+    (GridWorld's method), so this module needs no import of the grid above it."""
     if isinstance(model, MOMDP):
         return model
-    from .gridworld import GridWorld
-
-    if isinstance(model, GridWorld):
-        return model.mdp
+    to_mdp = getattr(type(model), "to_mdp", None)
+    mdp = to_mdp(model) if callable(to_mdp) else None
+    if isinstance(mdp, MOMDP):
+        return mdp
     raise TypeError(
         f"{name} must be a GridWorld or an MOMDP, got {type(model).__name__}: {_show(model, 60)}"
     )

@@ -23,8 +23,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .momdp import as_mdp
 from ..validation import check_mask, check_policy, check_state
+from .momdp import as_mdp
 
 
 def closure(src: np.ndarray, dst: np.ndarray, seeds: np.ndarray) -> np.ndarray:

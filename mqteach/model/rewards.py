@@ -13,8 +13,8 @@ level 1-9 of the ASCII map. An unsafe cell itself costs its level; the penalty
 falls off linearly and vanishes at distance ``radius + 1``; ``radius = 0`` charges
 only for entering unsafe cells.
 
-A third objective can be added by the user: :func:`energy` is an example, added to
-a grid's model with ``grid.mdp.with_objective("energy", energy(grid))``.
+A third objective can be added by the user: :func:`mqteach.model.energy.energy` is an
+example, added to a grid's model with ``grid.mdp.with_objective("energy", energy(grid))``.
 """
 
 from __future__ import annotations
@@ -68,26 +68,3 @@ def safety_penalty(danger: np.ndarray, radius: float) -> np.ndarray:
         dst = penalty[max(0, i) : H - max(0, -i), max(0, j) : W - max(0, -j)]
         np.maximum(dst, src * falloff, out=dst)
     return penalty
-
-
-def energy(grid) -> np.ndarray:
-    """An example third objective, (S, A): minus the energy of each commanded move.
-
-    The thrust is the move's length, plus, where the current pushes against the
-    move, the part of the current opposing it, paid with the probability that the
-    current acts: ``-(|m| + p max(0, -m . d / |m|))`` for move m, drift d and drift
-    probability p of the cell left. Zero on the goal (it absorbs).
-    """
-    from .gridworld import GridWorld  # gridworld imports this module
-
-    if not isinstance(grid, GridWorld):
-        raise TypeError(f"grid must be a GridWorld, got {type(grid).__name__}")
-    moves = grid.moves.astype(float)  # (A, 2)
-    length = np.hypot(moves[:, 0], moves[:, 1])
-    cells = grid.cells
-    drift = grid.drift[cells[:, 0], cells[:, 1]].astype(float)  # (S, 2)
-    p = grid.drift_prob[cells[:, 0], cells[:, 1]]
-    against = np.maximum(0.0, -(drift @ moves.T) / length)  # (S, A)
-    e = -(length[None, :] + p[:, None] * against)
-    e[grid.state_of[grid.goal]] = 0.0
-    return e

@@ -36,12 +36,10 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
-if TYPE_CHECKING:  # only for annotations: summary imports this module
-    from .summary import StrategySummary
+from .summary import COVERAGE_VISITS, SETTLE_TOL, StrategySummary, settled
 
-SETTLE_TOL = 0.05  # "settles on the optimal length": last-window mean within 5 %
 NEARLY_EVERY_CELL = 0.95  # "right in (nearly) every cell": at least 95 % of them
 
 Rows = Mapping[str, "StrategySummary"]
@@ -94,11 +92,6 @@ class PaperClaim:
     def evaluate(self, rows: Rows) -> Claim:
         m = self.measure(rows)
         return Claim(self.claim, self.describe(m), bool(self.predicate(m)))
-
-
-def settled(mean_steps_last: float, optimal_steps: float) -> bool:
-    """ "Settles on the optimal episode length": within SETTLE_TOL of it."""
-    return abs(mean_steps_last - optimal_steps) <= SETTLE_TOL * optimal_steps
 
 
 def _window(s) -> str:
@@ -168,8 +161,6 @@ def _explores_early() -> PaperClaim:
 
 def _explores_early_coverage() -> PaperClaim:
     def describe(m):
-        from .summary import COVERAGE_VISITS  # summary imports this module
-
         others = ", ".join(f"{r.strategy} {r.coverage:.1%}" for r in m["others"])
         text = (
             f"cells visited >= {COVERAGE_VISITS} times in training: softmax "
@@ -247,8 +238,6 @@ def evaluate_claims(result, claims=PAPER_CLAIMS) -> list[Claim]:
 
 def claims_markdown(result, claims=PAPER_CLAIMS) -> str:
     """The per-strategy summary and the claims as two Markdown tables."""
-    from .summary import COVERAGE_VISITS
-
     rows = _rows(result)
     windows = sorted({s.window for s in rows.values()})
     last = "/".join(str(w) for w in windows)

@@ -27,8 +27,9 @@ from functools import cached_property
 
 import numpy as np
 
-from ..model import reach
-from .claims import NEARLY_EVERY_CELL, SETTLE_TOL, Claim
+from ..exact.dp import Solution, value_iteration
+from ..exact.measures import expected_steps, path_collisions
+from ..exact.paths import most_likely_path
 from ..learn.config import (
     DEFAULT_ALPHA,
     DEFAULT_EPISODES,
@@ -38,10 +39,13 @@ from ..learn.config import (
     FieldInfo,
     TrainConfig,
 )
-from ..exact.dp import Solution, value_iteration
-from ..model.gridworld import GridWorld
 from ..learn.learner import TrainResult, train
-from ..exact.measures import expected_steps, path_collisions
+from ..learn.strategies import PAPER_STRATEGIES, make_strategy
+from ..model import reach
+from ..model.gridworld import GridWorld
+from ..model.momdp import MOMDP, as_mdp
+from ..validation import _show, check_flag, check_positive_int
+from .claims import NEARLY_EVERY_CELL, SETTLE_TOL, Claim
 from .metrics import (
     NEAR_FAR_BINS,
     agreement_by_distance,
@@ -49,9 +53,6 @@ from .metrics import (
     policy_agreement,
     visit_coverage,
 )
-from ..model.momdp import MOMDP, as_mdp
-from ..exact.paths import most_likely_path
-from ..learn.strategies import PAPER_STRATEGIES, make_strategy
 from .summary import (
     COVERAGE_VISITS,
     LAST,
@@ -60,7 +61,6 @@ from .summary import (
     summarise_run,
     summarise_strategy,
 )
-from ..validation import _show, check_flag, check_positive_int
 
 DEFAULT_RUNS = 10  # the paper's runs per strategy
 RUNS = FieldInfo(

@@ -29,10 +29,10 @@ from dataclasses import asdict
 from pathlib import Path
 
 from .. import argtypes
-from ..learn.config import FIELDS
-from .experiment import LAST, RUNS, InterruptedRunsWarning, run_experiment
-from ..outputs import atomic_dir
 from ..exact.paths import most_likely_path
+from ..learn.config import FIELDS
+from ..outputs import atomic_dir
+from .experiment import LAST, RUNS, InterruptedRunsWarning, run_experiment
 
 FIGURES = ("fig2_paths.png", "fig3_learning_curves.png", "fig4_policies.png")
 TABLES = ("claims.md", "claims.json")

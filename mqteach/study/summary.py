@@ -22,12 +22,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .._checks import check_positive_int
-from .claims import settled
 from ..exact.dp import Solution, policy_evaluation
 from ..exact.measures import expected_steps, path_collisions
-from .metrics import policy_agreement, visit_coverage
-from ..model.momdp import MOMDP
 from ..exact.paths import most_likely_path
+from ..model.momdp import MOMDP
+from .metrics import policy_agreement, visit_coverage
 
 if TYPE_CHECKING:
     from ..learn.learner import TrainResult
@@ -37,6 +36,13 @@ LAST = 200  # the paper's Figure 3(b) zooms on the last 200 episodes
 # on the default map every strategy visits every reachable cell 20 times or more
 # (optimistic Q = 0), so fewer visits cannot tell strategies apart; at 100 they part.
 COVERAGE_VISITS = 100
+SETTLE_TOL = 0.05  # "settles on the optimal length": last-window mean within 5 %
+
+
+def settled(mean_steps_last: float, optimal_steps: float) -> bool:
+    """ "Settles on the optimal episode length": within SETTLE_TOL of it (the claim of
+    :mod:`mqteach.study.claims`, which re-exports it)."""
+    return abs(mean_steps_last - optimal_steps) <= SETTLE_TOL * optimal_steps
 
 
 @dataclass(frozen=True, eq=False)
@@ -165,8 +171,10 @@ def summarise_strategy(name: str, runs: list[RunSummary], optimal_steps: float) 
 __all__ = [
     "COVERAGE_VISITS",
     "LAST",
+    "SETTLE_TOL",
     "RunSummary",
     "StrategySummary",
+    "settled",
     "summarise_run",
     "summarise_strategy",
 ]

@@ -23,8 +23,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..model.actions import ARROWS_8, NAMES_8
 from ..learn.td import td_error, td_target
+from ..model.actions import ARROWS_8, NAMES_8
 
 
 class Update(NamedTuple):

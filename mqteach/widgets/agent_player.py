@@ -23,7 +23,13 @@ from collections import deque
 
 import numpy as np
 
-from ..learn.config import DEFAULT_ALPHA, DEFAULT_EPISODES, DEFAULT_GAMMA, DEFAULT_SEED, DEFAULT_WEIGHTS
+from ..learn.config import (
+    DEFAULT_ALPHA,
+    DEFAULT_EPISODES,
+    DEFAULT_GAMMA,
+    DEFAULT_SEED,
+    DEFAULT_WEIGHTS,
+)
 from ._common import Debouncer, LiveWidget, message_html, number_html
 from ._player_figure import PlayerFigure
 from ._updates import Update, explain, snapshot, transition_html

@@ -151,8 +151,8 @@ class DriftSideBySide(LiveWidget):
         from ..driftworld.animate import player, side_by_side
 
         if self._lineup is None:
-            from ..model.continuous import ContinuousWorld
             from ..driftworld.lineup import Lineup
+            from ..model.continuous import ContinuousWorld
             from ..model.maps import wei_ni_2019
 
             world = ContinuousWorld.from_grid(wei_ni_2019())

@@ -18,7 +18,9 @@ import numbers
 import numpy as np
 
 from .._checks import _show
-from ..study.claims import evaluate_claims
+from ..exact.dp import value_iteration
+from ..exact.measures import expected_steps
+from ..exact.paths import most_likely_path
 from ..learn.config import (
     DEFAULT_EPISODES,
     DEFAULT_SEED,
@@ -27,13 +29,11 @@ from ..learn.config import (
     EXPLORATION,
     FIELDS,
 )
-from ..exact.dp import value_iteration
-from ..study.experiment import RUNS
-from ..model.gridworld import GridWorld
-from ..exact.measures import expected_steps
-from ..model.momdp import as_mdp
-from ..exact.paths import most_likely_path
 from ..learn.strategies import PRESETS, STRATEGY_NAMES
+from ..model.gridworld import GridWorld
+from ..model.momdp import as_mdp
+from ..study.claims import evaluate_claims
+from ..study.experiment import RUNS
 from ..study.summary import summarise_run, summarise_strategy
 from ._common import Debouncer, LiveWidget, grid_or_default, message_html, number_html, shown
 from ._lab_drawing import LabDrawing

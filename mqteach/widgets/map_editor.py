@@ -13,11 +13,11 @@ JupyterLab and Voila, can be used from the keyboard, and a test can click them
 from __future__ import annotations
 
 from .. import plotting
-from ..model.actions import ARROWS_8
 from ..exact.dp import DEFAULT_GAMMA, value_iteration
+from ..exact.paths import most_likely_path
+from ..model.actions import ARROWS_8
 from ..model.gridworld import GridWorld
 from ..model.momdp import as_mdp
-from ..exact.paths import most_likely_path
 from ..validation import check_gamma, check_positive_int, check_probability
 from ._common import (
     DEFAULT_SAFETY_WEIGHT,

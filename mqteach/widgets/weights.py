@@ -12,10 +12,10 @@ from __future__ import annotations
 
 from .. import plotting
 from ..exact.dp import DEFAULT_GAMMA, value_iteration
-from ..model.gridworld import GridWorld
-from ..model.momdp import as_mdp
 from ..exact.pareto import pareto_front
 from ..exact.paths import most_likely_path
+from ..model.gridworld import GridWorld
+from ..model.momdp import as_mdp
 from ..model.rewards import OBJECTIVES
 from ..validation import check_gamma, check_probability, check_real
 from ._common import (

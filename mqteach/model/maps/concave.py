@@ -27,8 +27,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..momdp import MOMDP
 from ...validation import check_gamma
+from ..momdp import MOMDP
 
 CONCAVE_STATES = ("start", "north bank", "south bank", "goal")
 CONCAVE_OBJECTIVES = ("path", "safety")

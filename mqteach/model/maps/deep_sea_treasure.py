@@ -18,8 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..momdp import MOMDP
 from ...validation import check_gamma
+from ..momdp import MOMDP
 
 DST_SIZE = 11
 DST_TREASURE_ROWS = (1, 2, 3, 4, 4, 4, 7, 7, 9, 10)  # row of the treasure in columns 0-9

@@ -20,8 +20,8 @@ import numbers
 
 import numpy as np
 
-from ..momdp import MOMDP
 from ...validation import check_gamma, short_repr
+from ..momdp import MOMDP
 
 FRUIT_NUTRIENTS = ("protein", "carbs", "fats", "vitamins", "minerals", "water")
 
