@@ -1,7 +1,7 @@
 """The naive reference: the paper's Algorithm 1, transcribed line by line in plain Python.
 
 Nested lists for the Q-table, Python floats, one ``random.Random`` instance seeded by
-the caller; the same semantics as :func:`mqteach.learner.train` (epsilon-greedy or
+the caller; the same semantics as :func:`mqteach.learn.learner.train` (epsilon-greedy or
 softmax selection on the SOF, greedy a* with random ties, vector TD update of all m
 components, outcomes sampled from ``mdp.outcomes`` by inverse CDF, step limit).
 Only its speed is compared: its random stream differs from the library's.

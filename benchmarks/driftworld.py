@@ -14,12 +14,12 @@ import time
 
 from benchmarks._timing import best_of, row
 from mqteach import maps
-from mqteach.continuous import ContinuousWorld
 from mqteach.driftworld import Robot
 from mqteach.driftworld.evaluate import evaluate, format_table, summarise
 from mqteach.driftworld.lineup import Lineup
 from mqteach.driftworld.simulate import DT, TIME_LIMIT
 from mqteach.driftworld.world import PhysicsWorld
+from mqteach.model.continuous import ContinuousWorld
 
 SEEDS = 100
 STRENGTH = 1.0

@@ -23,19 +23,20 @@ from pathlib import Path
 import numpy as np
 
 from benchmarks._naive_mq import naive_mq_learning
-from mqteach import config, maps
-from mqteach.experiment import DEFAULT_RUNS, run_experiment
-from mqteach.learner import train
-from mqteach.strategies import make_strategy
+from mqteach import maps
+from mqteach.learn import config
+from mqteach.learn.learner import train
+from mqteach.learn.strategies import make_strategy
+from mqteach.study.experiment import DEFAULT_RUNS, run_experiment
 
 C_SOURCE = Path(__file__).with_name("_mq_reference.c")
-# The paper's experiment with the library's defaults (defined in mqteach.config).
+# The paper's experiment with the library's defaults (defined in mqteach.learn.config).
 RUNS, EPISODES, W = DEFAULT_RUNS, config.DEFAULT_EPISODES, config.DEFAULT_WEIGHTS
 ALPHA, GAMMA, MAX_STEPS = config.DEFAULT_ALPHA, config.DEFAULT_GAMMA, config.DEFAULT_MAX_STEPS
 COLD = """
 import time
 t = time.perf_counter()
-from mqteach.experiment import run_experiment
+from mqteach.study.experiment import run_experiment
 ex = run_experiment(progress=False)
 print(time.perf_counter() - t)
 """

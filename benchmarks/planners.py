@@ -26,7 +26,7 @@ import numpy as np
 import mqteach
 from mqteach.baselines.astar import astar
 from mqteach.baselines.plan import continuous_path_cost, grid_path_cost
-from mqteach.continuous import ContinuousWorld
+from mqteach.model.continuous import ContinuousWorld
 
 
 def _row(name, objective, seconds, iterations, grid_cost, cont_cost, weights):

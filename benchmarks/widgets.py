@@ -45,7 +45,7 @@ def main():
 
 def player_step(grid):
     """The agent player's step button in the kernel: a step and its redraw."""
-    from mqteach.agent import Agent
+    from mqteach.learn.agent import Agent
 
     player = AgentPlayer(grid)
     player.run_episode()  # past the first episode's warm-up, values partly learned

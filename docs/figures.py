@@ -32,8 +32,8 @@ def map_paths_and_front():
 
 def paper_figures():
     """The paper's Figures 3 and 4, as ``mqteach reproduce`` writes them."""
-    from mqteach.experiment import run_experiment
-    from mqteach.reproduce import write_figures
+    from mqteach.study.experiment import run_experiment
+    from mqteach.study.reproduce import write_figures
 
     tmp = OUT / "_paper"
     tmp.mkdir(exist_ok=True)

@@ -9,7 +9,8 @@ only for the old names, and loads a module only when one of them is imported, so
 ``mqteach.__all__`` teach (:data:`TAUGHT`) are aliases for good; the others still work
 but warn (DeprecationWarning) and name the new path.
 
-This module imports nothing of mqteach (the bottom layer).
+The layers' packages load their modules on first attribute access too
+(:func:`lazy_submodules`). This module imports nothing of mqteach (the bottom layer).
 """
 
 from __future__ import annotations
@@ -95,3 +96,15 @@ def alias_loaded(names) -> None:
     the module through the finder would rebind the package's attribute to the module)."""
     for name in names:
         sys.modules.setdefault(f"mqteach.{name}", sys.modules[new_name(f"mqteach.{name}")])
+
+
+def lazy_submodules(package: str):
+    """A module ``__getattr__`` for a layer's package: ``mqteach.study.metrics`` works
+    after ``import mqteach`` alone, loading the module then (as ``mqteach.metrics`` does)."""
+
+    def __getattr__(name):
+        if not name.startswith("__") and importlib.util.find_spec(f"{package}.{name}"):
+            return importlib.import_module(f"{package}.{name}")
+        raise AttributeError(f"module {package!r} has no attribute {name!r}")
+
+    return __getattr__

@@ -16,7 +16,7 @@ pytest.importorskip("ipywidgets")
 
 import mqteach  # noqa: E402
 from mqteach import plotting  # noqa: E402
-from mqteach.learner import train  # noqa: E402
+from mqteach.learn.learner import train  # noqa: E402
 from mqteach.widgets import AgentPlayer  # noqa: E402
 from mqteach.widgets._common import find  # noqa: E402
 from mqteach.widgets._player_figure import nice_limits  # noqa: E402
@@ -100,7 +100,7 @@ def test_default_map_episodes_equal_train():
 
 
 def test_a_visit_count_step_size_is_shown_and_exact(small):
-    from mqteach.schedules import VisitCount
+    from mqteach.learn.schedules import VisitCount
 
     player = AgentPlayer(small, strategy="softmax", alpha=VisitCount(), seed=1, episodes=20)
     step_to(player, 3)
@@ -179,7 +179,7 @@ def test_the_transition_is_printed_in_notebook_02s_notation(small):
     text = player.transition.value
     r, c = small.cells[u.state]
     assert f"s = {u.state} (row {r}, col {c})" in text
-    assert f"a = {mqteach.actions.ARROWS_8[u.action]}" in text
+    assert f"a = {mqteach.model.actions.ARROWS_8[u.action]}" in text
     assert "a* = argmax_a&#x27; SOF(Q(s&#x27;, a&#x27;))" in text
     delta = "(" + ", ".join(f"{v:.3f}" for v in u.delta) + ")"
     assert f"= {delta}" in text and "δ = y − Q(s, a)" in text

@@ -14,7 +14,7 @@ from mqteach.baselines import Plan, astar
 from mqteach.baselines.astar import heuristic_distance, neighbours
 from mqteach.baselines.dijkstra import dijkstra
 from mqteach.baselines.plan import grid_path_cost
-from mqteach.gridworld import GridWorld
+from mqteach.model.gridworld import GridWorld
 
 
 @st.composite

@@ -34,7 +34,7 @@ import pytest
 from conftest import require_or_skip
 
 import mqteach
-from mqteach.learner import train
+from mqteach.learn.learner import train
 
 # One worker runs all browser tests in turn: two JupyterLab servers and Chromiums at once
 # on two cores would only measure each other.
@@ -368,8 +368,8 @@ def check_exploration_lab(page, where: str) -> None:
         m = page.evaluate("() => window.__mq")
         times.append((m["tImg"] - m["t0"]) / 1000)
         assert wait_number(page, LAB, expected, 6e-3) == pytest.approx(expected, abs=6e-3)
-    # A slider: alpha one step up (its step: mqteach.config.FIELDS), seed 3 kept.
-    from mqteach.config import DEFAULT_ALPHA, FIELDS
+    # A slider: alpha one step up (its step: mqteach.learn.config.FIELDS), seed 3 kept.
+    from mqteach.learn.config import DEFAULT_ALPHA, FIELDS
 
     up = round(DEFAULT_ALPHA + FIELDS["alpha"].ui[2], 10)
     alpha = page.locator(f"{LAB} .widget-slider").filter(has_text="alpha")

@@ -6,8 +6,8 @@ from dataclasses import asdict, replace
 
 import pytest
 
-from mqteach import claims as C
-from mqteach.experiment import COVERAGE_VISITS, StrategySummary, run_experiment
+from mqteach.study import claims as C
+from mqteach.study.experiment import COVERAGE_VISITS, StrategySummary, run_experiment
 
 
 def row(name, **kw) -> StrategySummary:

@@ -12,10 +12,11 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from mqteach import argtypes, cli, outputs, reproduce
+from mqteach import argtypes, cli, outputs
 from mqteach.cli import EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, main
 from mqteach.driftworld.cli import MAX_SEEDS, MAX_STRENGTH, MAX_TIME_LIMIT
-from mqteach.reproduce import MAX_RUNS
+from mqteach.study import reproduce
+from mqteach.study.reproduce import MAX_RUNS
 
 TINY = ["--runs", "1", "--episodes", "3", "--no-progress"]  # about 3 s
 
@@ -277,8 +278,8 @@ def test_ctrl_c_is_status_130(tmp_path, monkeypatch):
 
 
 def test_options_take_their_defaults_and_bounds_from_the_config():
-    from mqteach.config import DEFAULT_WEIGHTS, FIELDS
-    from mqteach.experiment import DEFAULT_RUNS
+    from mqteach.learn.config import DEFAULT_WEIGHTS, FIELDS
+    from mqteach.study.experiment import DEFAULT_RUNS
 
     args = parse(["reproduce"])
     assert (args.runs, args.episodes, args.alpha, args.gamma, args.seed) == (
@@ -309,7 +310,7 @@ def test_reproduce_passes_alpha_and_gamma_to_the_experiment(tmp_path, monkeypatc
 def test_an_interrupted_experiment_is_status_130_and_writes_nothing(tmp_path, monkeypatch):
     import dataclasses
 
-    import mqteach.experiment as E
+    import mqteach.study.experiment as E
 
     real, calls = E.train, []
 

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from mqteach import maps
-from mqteach.config import (
+from mqteach.exact.dp import DEFAULT_GAMMA
+from mqteach.learn.config import (
     DEFAULT_ALPHA,
     DEFAULT_EPISODES,
     DEFAULT_MAX_STEPS,
@@ -13,10 +14,9 @@ from mqteach.config import (
     FIELDS,
     TrainConfig,
 )
-from mqteach.dp import DEFAULT_GAMMA
-from mqteach.learner import train
-from mqteach.schedules import ExponentialDecay, VisitCount
-from mqteach.strategies import PRESETS, STRATEGY_NAMES, Softmax
+from mqteach.learn.learner import train
+from mqteach.learn.schedules import ExponentialDecay, VisitCount
+from mqteach.learn.strategies import PRESETS, STRATEGY_NAMES, Softmax
 
 
 @pytest.fixture(scope="module")

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from mqteach import GridWorld, maps
-from mqteach.continuous import ContinuousWorld
+from mqteach.model.continuous import ContinuousWorld
 
 
 @pytest.mark.parametrize("cell_size", [1.0, 2.5])

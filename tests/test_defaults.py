@@ -1,5 +1,5 @@
 """Every default is defined once: the library's modules, the CLI and the widgets read
-the training defaults from mqteach.config (the record of TrainConfig) and never
+the training defaults from mqteach.learn.config (the record of TrainConfig) and never
 restate the numbers. Read from the source (ast), so a restated default fails here."""
 
 from __future__ import annotations
@@ -10,10 +10,10 @@ from collections import defaultdict
 from pathlib import Path
 
 import mqteach
-from mqteach import config
+from mqteach.learn import config
 
 ROOT = Path(mqteach.__file__).parent
-# Parameters whose default is a training default of mqteach.config: a literal default
+# Parameters whose default is a training default of mqteach.learn.config: a literal default
 # for them anywhere in the library is a second definition.
 TRAINING = {"weights", "strategy", "episodes", "alpha", "gamma", "max_steps", "q_init"}
 # Known-answer models: their published fronts are computed at their own gamma (0.99).
@@ -46,7 +46,7 @@ def test_no_signature_restates_a_training_default():
                 if arg.arg == "gamma" and fn.name in OWN_GAMMA:
                     continue
                 found.append(f"{path.relative_to(ROOT)}:{fn.lineno} {fn.name}({arg.arg}=...)")
-    assert not found, "literal training defaults (use mqteach.config's): " + ", ".join(found)
+    assert not found, "literal training defaults (use mqteach.learn.config's): " + ", ".join(found)
 
 
 def test_the_default_weights_are_written_once():
@@ -78,8 +78,11 @@ def test_each_named_default_and_the_planner_list_are_defined_in_one_module():
 
 
 def test_consumers_share_the_configs_objects():
-    from mqteach import dp, experiment, learner, registration
+    from mqteach import registration
     from mqteach.baselines import astar
+    from mqteach.exact import dp
+    from mqteach.learn import learner
+    from mqteach.study import experiment
 
     assert registration.DEFAULT_MAX_STEPS is config.DEFAULT_MAX_STEPS == 1000
     assert learner.DEFAULT_MAX_STEPS is config.DEFAULT_MAX_STEPS

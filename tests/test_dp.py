@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from mqteach import MOMDP, maps, most_likely_path, policy_evaluation, value_iteration
-from mqteach.dp import improper_states
+from mqteach.exact.dp import improper_states
 
 
 def hand_mdp() -> MOMDP:

@@ -7,12 +7,12 @@ import numpy as np
 import pytest
 
 import mqteach
-from mqteach.continuous import ContinuousWorld
 from mqteach.driftworld import LearnedPolicy, PlanFollower, Robot, make_current
 from mqteach.driftworld.animate import animate_episodes, save_gif, side_by_side
 from mqteach.driftworld.evaluate import evaluate, summarise
 from mqteach.driftworld.figures import plot_current, plot_episodes, plot_sweep
 from mqteach.driftworld.simulate import DT
+from mqteach.model.continuous import ContinuousWorld
 
 pytest.importorskip("matplotlib")
 # Animations inspected frame by frame are never rendered in full, on purpose.

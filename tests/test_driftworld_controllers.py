@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 
 import mqteach
-from mqteach.continuous import ContinuousWorld
 from mqteach.driftworld import (
     ConstantThrust,
     LearnedPolicy,
@@ -20,6 +19,7 @@ from mqteach.driftworld import (
     make_current,
     simulate,
 )
+from mqteach.model.continuous import ContinuousWorld
 
 
 @pytest.fixture(scope="module")

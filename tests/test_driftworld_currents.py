@@ -9,8 +9,6 @@ import numpy as np
 import pytest
 
 import mqteach
-from mqteach.actions import MOVES_8
-from mqteach.continuous import ContinuousWorld
 from mqteach.driftworld.currents import (
     CURRENTS,
     GUST_DT,
@@ -20,6 +18,8 @@ from mqteach.driftworld.currents import (
 )
 from mqteach.driftworld.discretise import discretise
 from mqteach.driftworld.robot import Robot
+from mqteach.model.actions import MOVES_8
+from mqteach.model.continuous import ContinuousWorld
 
 
 @pytest.fixture(scope="module")

@@ -11,7 +11,6 @@ from conftest import case_id
 
 import mqteach
 from mqteach.cli import main
-from mqteach.continuous import ContinuousWorld
 from mqteach.driftworld import LearnedPolicy, PlanFollower
 from mqteach.driftworld.evaluate import (
     KEYS,
@@ -24,6 +23,7 @@ from mqteach.driftworld.evaluate import (
     to_array,
 )
 from mqteach.driftworld.lineup import Lineup
+from mqteach.model.continuous import ContinuousWorld
 
 
 @pytest.fixture(scope="module")
@@ -171,7 +171,7 @@ def test_seeds_given_as_a_list_run_those_seeds(world, controllers):
 
 
 def test_lineup_trains_for_the_current(world):
-    pytest.importorskip("mqteach.learner")
+    pytest.importorskip("mqteach.learn.learner")
     pytest.importorskip("mqteach.baselines.astar")
     lineup = Lineup(world, "grid-drift", include=("A*", "softmax", "optimal"), episodes=300)
     ctrls = lineup(0.3)
@@ -228,7 +228,7 @@ def test_same_numbers_in_a_fresh_process(world, controllers):
 
     code = (
         "import json, numpy as np, mqteach\n"
-        "from mqteach.continuous import ContinuousWorld\n"
+        "from mqteach.model.continuous import ContinuousWorld\n"
         "from mqteach.driftworld import LearnedPolicy, PlanFollower\n"
         "from mqteach.driftworld.evaluate import evaluate\n"
         "world = ContinuousWorld.from_grid(mqteach.maps.wei_ni_2019())\n"

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 import mqteach
-from mqteach.continuous import ContinuousWorld
 from mqteach.driftworld.evaluate import evaluate, summarise
 from mqteach.driftworld.lineup import Lineup, pooled, strategy_of, unavailable
+from mqteach.model.continuous import ContinuousWorld
 
 
 @pytest.fixture(scope="module")
@@ -66,7 +66,7 @@ def test_one_policy_per_training_seed(world):
     ctrls = lineup(0.3)
     assert list(ctrls) == ["A*", "softmax (seed 3)", "softmax (seed 5)", "optimal"]
     for t in (3, 5):
-        again = mqteach.learner.train(
+        again = mqteach.learn.learner.train(
             lineup.grid_for(0.3), weights=(0.5, 0.5), strategy="softmax", episodes=200, seed=t
         )
         np.testing.assert_array_equal(ctrls[f"softmax (seed {t})"].Q, again.Q)

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 import mqteach
-from mqteach.continuous import ContinuousWorld
 from mqteach.driftworld import ConstantThrust, LearnedPolicy, Robot, make_current, simulate
 from mqteach.driftworld.world import PhysicsWorld
+from mqteach.model.continuous import ContinuousWorld
 
 OPEN = """
 ..........

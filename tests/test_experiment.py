@@ -3,7 +3,8 @@ import pytest
 
 import mqteach
 from mqteach import MOMDP, maps
-from mqteach.experiment import (
+from mqteach.model.gridworld import GridWorld
+from mqteach.study.experiment import (
     NEAR_FAR_BINS,
     SETTLE_TOL,
     agreement_by_distance,
@@ -14,7 +15,6 @@ from mqteach.experiment import (
     run_experiment,
     run_seeds,
 )
-from mqteach.gridworld import GridWorld
 
 
 def chain(p: float, n: int = 4) -> MOMDP:
@@ -76,7 +76,7 @@ def test_run_seeds_are_spawned_children_shared_by_every_caller():
 
 
 def test_reachable_cells_are_the_grids():
-    from mqteach.reach import reachable
+    from mqteach.model.reach import reachable
 
     grid = maps.wei_ni_2019()
     np.testing.assert_array_equal(reachable(grid.to_mdp()), grid.reachable)
@@ -261,7 +261,7 @@ def test_run_summaries_are_what_the_summary_aggregates(small):
 def test_coverage_enters_the_summary_when_visits_were_recorded(small):
     from types import SimpleNamespace
 
-    from mqteach.experiment import COVERAGE_VISITS, summarise_run, summarise_strategy
+    from mqteach.study.experiment import COVERAGE_VISITS, summarise_run, summarise_strategy
 
     r = small.results["softmax"][0]
     visits = np.zeros(small.mdp.n_states, dtype=np.int64)
@@ -291,7 +291,7 @@ def interrupt_after(monkeypatch, finished: int, how: str = "train"):
     import os
     import signal
 
-    import mqteach.experiment as E
+    import mqteach.study.experiment as E
 
     real, calls = E.train, []
 
@@ -310,7 +310,7 @@ def interrupt_after(monkeypatch, finished: int, how: str = "train"):
 
 @pytest.mark.parametrize("how", ["train", "signal"])
 def test_an_interrupted_experiment_keeps_the_runs_that_finished(monkeypatch, how):
-    from mqteach.experiment import InterruptedRunsWarning
+    from mqteach.study.experiment import InterruptedRunsWarning
 
     full = run_experiment(runs=3, episodes=20, seed=4, progress=False)
     calls = interrupt_after(monkeypatch, 4, how)
@@ -350,7 +350,7 @@ def test_ctrl_c_ends_an_experiment_within_a_second(root):
 
     code = """
         import time, warnings
-        import mqteach.experiment as E
+        import mqteach.study.experiment as E
         from mqteach import maps
         real = E.train
         def train(*args, **kwargs):
@@ -398,8 +398,8 @@ def test_record_visits_reaches_the_summary_and_the_claims():
         for r in runs:
             assert r.visits.sum() == r.episodes + r.steps.sum()  # every visit counted
     rows = {s.strategy: s for s in ex.summary()}
-    from mqteach.metrics import visit_coverage
-    from mqteach.summary import COVERAGE_VISITS
+    from mqteach.study.metrics import visit_coverage
+    from mqteach.study.summary import COVERAGE_VISITS
 
     for name, runs in ex.results.items():
         expected = np.mean([visit_coverage(r.visits, ex.cells, COVERAGE_VISITS) for r in runs])

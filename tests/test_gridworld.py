@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from mqteach import GridWorld, maps
-from mqteach.rewards import OBJECTIVES, safety_penalty
+from mqteach.model.rewards import OBJECTIVES, safety_penalty
 
 SMALL = """
 S..

@@ -13,11 +13,12 @@ import numpy as np
 import pytest
 from test_learner import one_step_mdp
 
-from mqteach import kernel, maps
-from mqteach.agent import Agent
-from mqteach.learner import TrainResult, train
-from mqteach.schedules import LinearDecay, VisitCount
-from mqteach.strategies import Roulette
+from mqteach import maps
+from mqteach.learn import kernel
+from mqteach.learn.agent import Agent
+from mqteach.learn.learner import TrainResult, train
+from mqteach.learn.schedules import LinearDecay, VisitCount
+from mqteach.learn.strategies import Roulette
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -162,7 +163,12 @@ def test_the_cache_is_stamped_by_every_compiled_source():
     stamp = kernel.compiled()._cache._cache_file._source_stamp
     assert stamp == kernel.source_digest()
     modules = {fn.__module__ for fn in kernel._JITABLE}
-    assert {"mqteach.selection", "mqteach.td", "mqteach.kernel", "mqteach.splitmix"} <= modules
+    assert {
+        "mqteach.learn.selection",
+        "mqteach.learn.td",
+        "mqteach.learn.kernel",
+        "mqteach.learn.splitmix",
+    } <= modules
 
 
 def _python(code: str, **env) -> subprocess.CompletedProcess:
@@ -176,7 +182,7 @@ def test_numba_disable_jit_runs_the_same_bits_without_warnings(grid):
     code = """
         import hashlib
         from mqteach import maps
-        from mqteach.learner import train
+        from mqteach.learn.learner import train
         r = train(maps.wei_ni_2019(), strategy="epsilon-greedy", episodes=3, seed=4)
         print(hashlib.sha1(r.Q.tobytes()).hexdigest())
     """
@@ -210,7 +216,7 @@ def test_ctrl_c_ends_train_within_a_second_keeping_what_was_learned():
     code = """
         import sys, time
         from mqteach import maps
-        from mqteach.learner import train
+        from mqteach.learn.learner import train
         grid = maps.wei_ni_2019()
         train(grid, episodes=2)  # compiled (or loaded) before the clock starts
         print("ready", flush=True)

@@ -4,17 +4,17 @@ import pytest
 from gymnasium import spaces
 
 from mqteach import MOMDP, Outcomes, maps, policy_evaluation, value_iteration
-from mqteach.experiment import expected_steps
-from mqteach.learner import DEFAULT_MAX_STEPS, train
-from mqteach.schedules import ExponentialDecay
-from mqteach.selection import epsilon_greedy_probs, roulette_probs, softmax_probs
-from mqteach.strategies import (
+from mqteach.learn.learner import DEFAULT_MAX_STEPS, train
+from mqteach.learn.schedules import ExponentialDecay
+from mqteach.learn.selection import epsilon_greedy_probs, roulette_probs, softmax_probs
+from mqteach.learn.strategies import (
     DEFAULT_ADAPTIVE_EPSILON,
     DEFAULT_TAU,
     EpsilonGreedy,
     Roulette,
     Softmax,
 )
+from mqteach.study.experiment import expected_steps
 
 
 @pytest.fixture(scope="module")
@@ -45,7 +45,7 @@ def test_same_seed_same_curves_different_seeds_differ(wei_ni):
 
 @pytest.mark.parametrize("strategy", ["epsilon-greedy", "softmax", "greedy"])
 def test_compiled_and_plain_python_paths_are_identical(wei_ni, strategy, monkeypatch):
-    from mqteach import kernel
+    from mqteach.learn import kernel
 
     assert kernel.use_numba()
     fast = train(wei_ni, strategy=strategy, episodes=15, seed=3)
@@ -177,7 +177,7 @@ def test_q_init_is_used_and_must_be_finite(wei_ni):
 
 
 def test_greedy_actions_is_the_dp_near_tie_mask(wei_ni):
-    from mqteach.dp import TIE_TOL, greedy
+    from mqteach.exact.dp import TIE_TOL, greedy
 
     r = train(wei_ni, episodes=50, seed=4)
     v = r.values
@@ -312,8 +312,8 @@ def test_wrappers_are_honoured(wei_ni):
 
 
 def test_generic_path_takes_schedules_visits_and_a_config():
-    from mqteach.config import TrainConfig
-    from mqteach.schedules import VisitCount
+    from mqteach.learn.config import TrainConfig
+    from mqteach.learn.schedules import VisitCount
 
     cfg = TrainConfig(strategy="epsilon-greedy", episodes=100, alpha=VisitCount(), seed=1)
     r = train(Chain(), cfg, record_visits=True)

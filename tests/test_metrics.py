@@ -1,12 +1,12 @@
-"""Exact measures (mqteach.measures) and policy metrics (mqteach.metrics)."""
+"""Exact measures (mqteach.exact.measures) and policy metrics (mqteach.study.metrics)."""
 
 import numpy as np
 import pytest
 
 import mqteach
 from mqteach import maps
-from mqteach.measures import expected_steps
-from mqteach.metrics import visit_coverage
+from mqteach.exact.measures import expected_steps
+from mqteach.study.metrics import visit_coverage
 
 
 def test_expected_steps_equal_a_dense_solve_on_the_default_map():
@@ -42,19 +42,20 @@ def test_visit_coverage():
 
 
 def test_old_import_paths_still_work():
-    from mqteach import experiment, measures, metrics
+    from mqteach.exact import measures
+    from mqteach.study import experiment, metrics
 
     for name in ("expected_steps", "path_collisions"):
         assert getattr(experiment, name) is getattr(measures, name)
     for name in ("policy_agreement", "agreement_by_distance", "distance_to_path", "NEAR_FAR_BINS"):
         assert getattr(experiment, name) is getattr(metrics, name)
-    from mqteach.claims import SETTLE_TOL, Claim
+    from mqteach.study.claims import SETTLE_TOL, Claim
 
     assert experiment.SETTLE_TOL is SETTLE_TOL and experiment.Claim is Claim
 
 
 def test_distance_to_path_by_blocks_equals_the_direct_formula():
-    from mqteach.metrics import _PATH_BLOCK, distance_to_path
+    from mqteach.study.metrics import _PATH_BLOCK, distance_to_path
 
     grid = maps.wei_ni_2019()
     rng = np.random.default_rng(0)

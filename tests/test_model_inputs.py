@@ -209,7 +209,7 @@ EXPECTED_STEPS = [
 
 @pytest.mark.parametrize("changes, error, match", EXPECTED_STEPS)
 def test_expected_steps_refuses(changes, error, match):
-    from mqteach.measures import expected_steps
+    from mqteach.exact.measures import expected_steps
 
     grid, sol = _grid_policy()
     args = dict(mdp=grid, policy=sol.policy)
@@ -229,7 +229,7 @@ PATH_COLLISIONS = [
 
 @pytest.mark.parametrize("changes, error, match", PATH_COLLISIONS)
 def test_path_collisions_refuses(changes, error, match):
-    from mqteach.measures import path_collisions
+    from mqteach.exact.measures import path_collisions
 
     grid, sol = _grid_policy()
     args = dict(mdp=grid, policy=sol.policy, path=[0, 1])
@@ -258,7 +258,7 @@ REACH = [
 
 @pytest.mark.parametrize("name, changes, error, match", REACH)
 def test_reach_refuses(name, changes, error, match):
-    from mqteach import reach
+    from mqteach.model import reach
 
     grid = maps.wei_ni_2019()
     args = dict(mdp=grid) if name == "reachable" else dict(mdp=grid, targets=grid.mdp.terminal)
@@ -281,7 +281,7 @@ POLICY_AGREEMENT = [
 
 @pytest.mark.parametrize("changes, error, match", POLICY_AGREEMENT)
 def test_policy_agreement_refuses(changes, error, match):
-    from mqteach.metrics import policy_agreement
+    from mqteach.study.metrics import policy_agreement
 
     grid, sol = _grid_policy()
     args = dict(
@@ -354,7 +354,7 @@ def test_the_known_answer_models_refuse(call, error, match):
 
 
 def test_energy_wants_a_grid():
-    from mqteach.rewards import energy
+    from mqteach.model.energy import energy
 
     with pytest.raises(TypeError, match="grid must be a GridWorld, got MOMDP"):
         energy(maps.wei_ni_2019().mdp)
@@ -367,9 +367,9 @@ def test_progress_must_be_a_bool(entry, flag):
     import mqteach
 
     if entry == "evaluate":
-        from mqteach.continuous import ContinuousWorld
         from mqteach.driftworld.controllers import ConstantThrust
         from mqteach.driftworld.evaluate import evaluate
+        from mqteach.model.continuous import ContinuousWorld
 
         world = ContinuousWorld.from_grid(maps.wei_ni_2019())
         call = lambda: evaluate(world, [ConstantThrust((0.0, 0.0))], seeds=1, progress=flag)  # noqa: E731

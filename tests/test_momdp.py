@@ -2,9 +2,10 @@ import numpy as np
 import pytest
 from test_dp import hand_mdp
 
-from mqteach import MOMDP, maps, outcomes, policy_evaluation, value_iteration
-from mqteach.momdp import DenseModelTooLarge, Outcomes, as_mdp
-from mqteach.rewards import energy
+from mqteach import MOMDP, maps, policy_evaluation, value_iteration
+from mqteach.model import outcomes
+from mqteach.model.energy import energy
+from mqteach.model.momdp import DenseModelTooLarge, Outcomes, as_mdp
 
 
 def test_grid_mdp_is_a_valid_model():
@@ -200,7 +201,7 @@ def test_import_mqteach_stays_light():
 def test_reprs_stay_one_short_line_with_long_names():
     from mqteach import pareto_front, run_experiment
     from mqteach.env import DriftGridEnv
-    from mqteach.strategies import EpsilonGreedy
+    from mqteach.learn.strategies import EpsilonGreedy
 
     P = np.zeros((2, 3, 2))
     P[:, :, 1] = 1.0

@@ -15,7 +15,7 @@ from conftest import ROOT
 
 import mqteach
 from mqteach import GridWorld, maps, most_likely_path, policy_evaluation, value_iteration
-from mqteach.experiment import expected_steps
+from mqteach.study.experiment import expected_steps
 
 SOURCE = ROOT / "instructor" / "01_the_mdp.ipynb"
 

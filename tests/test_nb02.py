@@ -13,10 +13,11 @@ import numpy as np
 import pytest
 from conftest import ROOT
 
-from mqteach import learner, maps, most_likely_path, value_iteration
-from mqteach.experiment import expected_steps
-from mqteach.learner import train
-from mqteach.td import td_update
+from mqteach import maps, most_likely_path, value_iteration
+from mqteach.learn import learner
+from mqteach.learn.learner import train
+from mqteach.learn.td import td_update
+from mqteach.study.experiment import expected_steps
 
 SOURCE = ROOT / "instructor" / "02_vector_td.ipynb"
 W = (0.5, 0.5)

@@ -19,14 +19,14 @@ import numpy as np
 import pytest
 
 from mqteach import maps, policy_evaluation, value_iteration
-from mqteach.claims import SETTLE_TOL
-from mqteach.experiment import run_seeds
+from mqteach.exact.measures import expected_steps
 from mqteach.grading.assign import ASSIGNMENT_CONFIG
-from mqteach.learner import train
-from mqteach.measures import expected_steps
-from mqteach.metrics import policy_agreement, visit_coverage
-from mqteach.schedules import ExponentialDecay
-from mqteach.strategies import DEFAULT_ADAPTIVE_EPSILON, EpsilonGreedy, Softmax
+from mqteach.learn.learner import train
+from mqteach.learn.schedules import ExponentialDecay
+from mqteach.learn.strategies import DEFAULT_ADAPTIVE_EPSILON, EpsilonGreedy, Softmax
+from mqteach.study.claims import SETTLE_TOL
+from mqteach.study.experiment import run_seeds
+from mqteach.study.metrics import policy_agreement, visit_coverage
 
 ROOT = Path(__file__).resolve().parents[1]
 NAME = "03_exploration"

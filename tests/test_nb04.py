@@ -13,9 +13,9 @@ import pytest
 from test_nb03 import ROOT, check_assignment_source, questions
 
 from mqteach import maps, most_likely_path, pareto_front, policy_evaluation, value_iteration
-from mqteach.learner import train
-from mqteach.measures import expected_steps
-from mqteach.pareto import deterministic_front, policy_values
+from mqteach.exact.measures import expected_steps
+from mqteach.exact.pareto import deterministic_front, policy_values
+from mqteach.learn.learner import train
 
 NAME = "04_weights_and_tradeoffs"
 GAMMA = 0.95

@@ -14,19 +14,20 @@ import nbformat
 import numpy as np
 import pytest
 
-from mqteach import maps, most_likely_path, policy_evaluation, strategies, value_iteration
-from mqteach.claims import evaluate_claims
-from mqteach.experiment import run_experiment
-from mqteach.learner import train
-from mqteach.measures import expected_steps
-from mqteach.metrics import (
+from mqteach import maps, most_likely_path, policy_evaluation, value_iteration
+from mqteach.exact.measures import expected_steps
+from mqteach.learn import strategies
+from mqteach.learn.learner import train
+from mqteach.learn.schedules import VisitCount
+from mqteach.learn.strategies import EpsilonGreedy
+from mqteach.study.claims import evaluate_claims
+from mqteach.study.experiment import run_experiment
+from mqteach.study.metrics import (
     agreement_by_distance,
     distance_to_path,
     policy_agreement,
     visit_coverage,
 )
-from mqteach.schedules import VisitCount
-from mqteach.strategies import EpsilonGreedy
 
 ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
 NOTEBOOK = ROOT / "notebooks" / "05_reproducing_the_paper.ipynb"

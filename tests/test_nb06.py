@@ -18,13 +18,13 @@ import pytest
 
 import mqteach
 from mqteach import maps
-from mqteach.continuous import ContinuousWorld
 from mqteach.driftworld import ConstantThrust, LearnedPolicy, Robot, make_current, simulate
 from mqteach.driftworld.discretise import discretise, drift_of
 from mqteach.driftworld.evaluate import evaluate, summarise
 from mqteach.driftworld.lineup import Lineup
 from mqteach.driftworld.simulate import DT
-from mqteach.measures import expected_steps
+from mqteach.exact.measures import expected_steps
+from mqteach.model.continuous import ContinuousWorld
 
 ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
 NOTEBOOK = ROOT / "notebooks" / "06_drift_world.ipynb"
@@ -107,7 +107,7 @@ def test_planted_trap(world, lineup):
     assert sum(arrived) == 0
     assert expected_steps(grid1.to_mdp(), planted) == pytest.approx(31.8, abs=0.05)
     assert expected_steps(grid1.to_mdp(), opt1.policy) == pytest.approx(27.6, abs=0.05)
-    soft = mqteach.learner.train(grid1, weights=(0.5, 0.5), strategy="softmax", seed=0)
+    soft = mqteach.learn.learner.train(grid1, weights=(0.5, 0.5), strategy="softmax", seed=0)
     assert soft.policy[grid1.state_of[(1, 4)]] == left
     assert soft.policy[grid1.state_of[(1, 3)]] == right
 

@@ -14,8 +14,8 @@ from conftest import case_id
 import mqteach
 from mqteach.baselines.ompl_planners import PLANNERS
 from mqteach.baselines.plan import continuous_path_cost
-from mqteach.continuous import ContinuousWorld
-from mqteach.gridworld import GridWorld
+from mqteach.model.continuous import ContinuousWorld
+from mqteach.model.gridworld import GridWorld
 
 needs_ompl = pytest.mark.skipif(
     importlib.util.find_spec("ompl") is None, reason="the ompl wheel is not installed here"

@@ -32,7 +32,9 @@ def test_promised_names():
 
 
 def test_the_measuring_layer_is_exported_lazily():
-    from mqteach import claims, measures, metrics, momdp, pareto, reach, summary
+    from mqteach.exact import measures, pareto
+    from mqteach.model import momdp, reach
+    from mqteach.study import claims, metrics, summary
 
     for name, module in [
         ("metrics", metrics), ("claims", claims), ("summary", summary),
@@ -42,13 +44,13 @@ def test_the_measuring_layer_is_exported_lazily():
     assert (
         mqteach.as_mdp is momdp.as_mdp and mqteach.deterministic_front is pareto.deterministic_front
     )
-    assert callable(mqteach.metrics.policy_agreement) and mqteach.claims.PAPER_CLAIMS
+    assert callable(mqteach.study.metrics.policy_agreement) and mqteach.study.claims.PAPER_CLAIMS
     code = (
         "import sys, mqteach\n"
         "print([m for m in ('metrics', 'claims', 'summary', 'measures', 'experiment')"
         " if 'mqteach.' + m in sys.modules])\n"
-        "mqteach.summary\n"
-        "print('mqteach.summary' in sys.modules)"
+        "mqteach.study.summary\n"
+        "print('mqteach.study.summary' in sys.modules)"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.split("\n")[:2] == ["[]", "True"], out.stdout

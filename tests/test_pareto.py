@@ -3,7 +3,7 @@ import pytest
 
 import mqteach
 from mqteach import MOMDP, maps, pareto_front, value_iteration
-from mqteach.pareto import (
+from mqteach.exact.pareto import (
     FrontTooLargeWarning,
     corner_weights,
     deterministic_front,
@@ -195,7 +195,7 @@ def test_fruit_tree_front_is_every_leaf(depth):
 
 def test_three_objectives_on_the_default_map():
     grid = maps.wei_ni_2019()
-    mdp = grid.mdp.with_objective("energy", mqteach.rewards.energy(grid))
+    mdp = grid.mdp.with_objective("energy", mqteach.model.energy.energy(grid))
     assert mdp.objectives == ("path", "safety", "energy")
     front = pareto_front(mdp)
     assert len(front) > len(pareto_front(grid)) and front.complete

@@ -14,8 +14,8 @@ from mqteach.baselines import Plan, astar
 from mqteach.baselines.clearance import DiscChecker, point_rect_distance, segment_rect_distance
 from mqteach.baselines.danger_field import DangerField, danger_raster
 from mqteach.baselines.plan import continuous_path_cost, grid_path_cost, unsolved
-from mqteach.continuous import ContinuousWorld, Rect
-from mqteach.gridworld import GridWorld
+from mqteach.model.continuous import ContinuousWorld, Rect
+from mqteach.model.gridworld import GridWorld
 
 GRID = mqteach.maps.wei_ni_2019()
 WORLD = ContinuousWorld.from_grid(GRID)

@@ -10,7 +10,7 @@ import pytest
 
 import mqteach
 from mqteach import plotting as P
-from mqteach.continuous import ContinuousWorld
+from mqteach.model.continuous import ContinuousWorld
 
 SMALL = """
 S..#.
@@ -352,7 +352,7 @@ def test_given_axes_are_drawn_on_and_their_figure_returned(small):
 
 
 def test_fronts_draw_the_ccs_the_pareto_front_and_the_hidden_point():
-    from mqteach.pareto import deterministic_front, policy_values
+    from mqteach.exact.pareto import deterministic_front, policy_values
 
     mdp = mqteach.maps.concave_front()
     ccs = mqteach.pareto_front(mdp)

@@ -5,7 +5,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from mqteach import GridWorld, policy_evaluation, value_iteration
-from mqteach.drift import swept_offsets
+from mqteach.model.drift import swept_offsets
 
 CELL = st.sampled_from(list("....#123"))
 
@@ -96,10 +96,10 @@ def test_swept_cells_contain_the_target_and_are_symmetric(dr, dc):
 
 
 def one_cell_rule(grid, cell, a):
-    """The outcomes of one move written out from the rules (mqteach.drift.land for the
-    landing, the reward formula of mqteach.rewards): the reference for the vectorised
+    """The outcomes of one move written out from the rules (mqteach.model.drift.land for the
+    landing, the reward formula of mqteach.model.rewards): the reference for the vectorised
     model, independent of it."""
-    from mqteach.drift import land
+    from mqteach.model.drift import land
 
     if tuple(cell) == grid.goal:
         return {(int(grid.state_of[grid.goal]), False): (1.0, (0.0, 0.0))}

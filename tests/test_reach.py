@@ -6,8 +6,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from test_dp import hand_mdp
 
-from mqteach import MOMDP, GridWorld, maps, reach
-from mqteach.dp import improper_states
+from mqteach import MOMDP, GridWorld, maps
+from mqteach.exact.dp import improper_states
+from mqteach.model import reach
 
 
 def dense_forward(adj: np.ndarray, seeds: np.ndarray) -> np.ndarray:

@@ -66,9 +66,9 @@ import numpy as np
 import mqteach
 from benchmarks.scale import generated_map
 from mqteach import reach
-from mqteach.measures import expected_steps, path_collisions
-from mqteach.metrics import agreement_by_distance, distance_to_path, policy_agreement
-from mqteach.summary import summarise_run
+from mqteach.exact.measures import expected_steps, path_collisions
+from mqteach.study.metrics import agreement_by_distance, distance_to_path, policy_agreement
+from mqteach.study.summary import summarise_run
 
 grid = generated_map(200)
 mdp = grid.mdp

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from mqteach.schedules import (
+from mqteach.learn.schedules import (
     Constant,
     ExponentialDecay,
     LinearDecay,
@@ -75,7 +75,7 @@ def test_bad_parameters(make, match):
 from hypothesis import given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
-from mqteach.schedules import VisitCount, as_alpha  # noqa: E402
+from mqteach.learn.schedules import VisitCount, as_alpha  # noqa: E402
 
 START_FLOOR = st.tuples(st.floats(1e-6, 10), st.floats(0, 1)).map(lambda t: (t[0], t[0] * t[1]))
 

@@ -4,7 +4,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from mqteach.selection import (
+from mqteach.learn.selection import (
     epsilon_greedy,
     epsilon_greedy_probs,
     greedy,
@@ -122,7 +122,7 @@ def test_bad_epsilon_and_rng():
 
 
 # ------------------------------------------------------------ properties (hypothesis)
-from mqteach.selection import (  # noqa: E402
+from mqteach.learn.selection import (  # noqa: E402
     boltzmann_weights,
     epsilon_greedy_action,
     greedy_action,
@@ -130,7 +130,7 @@ from mqteach.selection import (  # noqa: E402
     softmax_action,
     wheel,
 )
-from mqteach.splitmix import wrapping  # noqa: E402
+from mqteach.learn.splitmix import wrapping  # noqa: E402
 
 VALUES = arrays(float, st.integers(1, 8), elements=st.floats(-1e3, 1e3))
 KEYS = st.integers(0, 2**64 - 1).map(np.uint64)
@@ -200,7 +200,7 @@ def test_roulette_of_huge_values_is_a_distribution():
 
 def test_public_draws_run_the_loops_rules():
     # The Generator draws one key, and the key rules do the rest: same key, same action.
-    from mqteach.splitmix import key_from
+    from mqteach.learn.splitmix import key_from
 
     q = np.array([[0.0, 0.0], [0.0, 0.0], [-1.0, 0.0], [0.0, 0.0]])  # three-way tie
     for seed in range(20):

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from mqteach.sof import eev, normalise_weights, sof
+from mqteach.model.sof import eev, normalise_weights, sof
 
 
 def test_sof_is_the_weighted_sum_with_normalised_weights():

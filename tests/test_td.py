@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from mqteach.td import q_update, td_error, td_target, td_update
+from mqteach.learn.td import q_update, td_error, td_target, td_update
 
 
 def test_one_update_by_hand():

@@ -15,9 +15,9 @@ pytest.importorskip("ipywidgets")
 
 import mqteach  # noqa: E402
 from mqteach import plotting  # noqa: E402
-from mqteach.actions import ARROWS_8  # noqa: E402
-from mqteach.experiment import policy_agreement  # noqa: E402
-from mqteach.learner import train  # noqa: E402
+from mqteach.learn.learner import train  # noqa: E402
+from mqteach.model.actions import ARROWS_8  # noqa: E402
+from mqteach.study.experiment import policy_agreement  # noqa: E402
 from mqteach.widgets import ExplorationLab, MapEditor, WeightsExplorer  # noqa: E402
 from mqteach.widgets._common import Debouncer, find  # noqa: E402
 from mqteach.widgets.lab import CONTROLS, make_lab_strategy  # noqa: E402
@@ -376,7 +376,7 @@ def test_make_lab_strategy_decay_one_is_fixed():
 
 
 def test_lab_shows_the_experiments_summary_and_the_claims(lab):
-    from mqteach.summary import summarise_run, summarise_strategy
+    from mqteach.study.summary import summarise_run, summarise_strategy
 
     lab.strategy.value = "softmax"
     opt = mqteach.value_iteration(lab.mdp, (0.5, 0.5), lab.gamma.value)
@@ -397,8 +397,8 @@ def test_lab_shows_the_experiments_summary_and_the_claims(lab):
 
 
 def test_lab_sliders_show_the_configs_ranges_and_defaults():
-    from mqteach.config import EXPLORATION, FIELDS
-    from mqteach.experiment import DEFAULT_RUNS
+    from mqteach.learn.config import EXPLORATION, FIELDS
+    from mqteach.study.experiment import DEFAULT_RUNS
 
     sources = {
         "epsilon": EXPLORATION["epsilon"], "epsilon_decay": EXPLORATION["decay"],
@@ -411,14 +411,14 @@ def test_lab_sliders_show_the_configs_ranges_and_defaults():
         assert options["value"] == info.default, name
         assert (options["min"], options["max"], options["step"]) == info.ui, name
         assert (cls == "FloatLogSlider") == info.log, name
-    assert CONTROLS["alpha"][1]["value"] == mqteach.config.DEFAULT_ALPHA == 0.5
+    assert CONTROLS["alpha"][1]["value"] == mqteach.learn.config.DEFAULT_ALPHA == 0.5
     assert CONTROLS["gamma"][1]["value"] == mqteach.DEFAULT_GAMMA == 0.95
     assert CONTROLS["episodes"] == ("IntSlider", dict(value=1000, min=50, max=5000, step=50))
     assert CONTROLS["runs"][1]["value"] == CONTROLS["runs"][1]["max"] == DEFAULT_RUNS == 10
 
 
 def test_lab_presets_are_the_strategies_defaults(small):
-    from mqteach.strategies import PRESETS, STRATEGY_NAMES, make_strategy
+    from mqteach.learn.strategies import PRESETS, STRATEGY_NAMES, make_strategy
 
     lab = ExplorationLab(grid=small, episodes=50, strategy="greedy", debounce=0)
     assert lab.strategy.options == STRATEGY_NAMES

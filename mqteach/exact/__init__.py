@@ -6,3 +6,7 @@ policy evaluation (:mod:`~mqteach.exact.dp`), the Pareto front of the weightings
 import :mod:`mqteach.model` and :mod:`mqteach.validation`; never ``learn``, ``study`` or
 anything above (tests/test_architecture.py).
 """
+
+from .._moved import lazy_submodules
+
+__getattr__ = lazy_submodules(__name__)

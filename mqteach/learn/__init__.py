@@ -11,3 +11,7 @@ a time (:mod:`~mqteach.learn.agent`). May import :mod:`mqteach.model`,
 :mod:`mqteach.registration`) and :mod:`mqteach.validation`; never ``study`` or anything
 above (tests/test_architecture.py).
 """
+
+from .._moved import lazy_submodules
+
+__getattr__ = lazy_submodules(__name__)

@@ -11,3 +11,7 @@ and of the literature (:mod:`mqteach.model.maps`), Gymnasium's toy-text worlds a
 and :mod:`mqteach.validation` (numpy and scipy outside the package), never
 ``exact``, ``learn``, ``study`` or anything above (tests/test_architecture.py).
 """
+
+from .._moved import lazy_submodules
+
+__getattr__ = lazy_submodules(__name__)

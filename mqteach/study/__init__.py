@@ -11,3 +11,7 @@ sits on the top layer with :mod:`mqteach.cli` (it draws with :mod:`mqteach.plott
 reads its arguments with :mod:`mqteach.argtypes`), and nothing imports it but the
 ``mqteach`` command (tests/test_architecture.py).
 """
+
+from .._moved import lazy_submodules
+
+__getattr__ = lazy_submodules(__name__)
