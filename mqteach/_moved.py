@@ -61,7 +61,7 @@ def _warn(old: str, new: str) -> None:
 
 class OldPaths(importlib.abc.MetaPathFinder, importlib.abc.Loader):
     """Imports an old path as the module of its new path (the same object, put in
-    ``sys.modules`` under both names); ``python -m mqteach.<old>`` runs the new one."""
+    ``sys.modules`` under both names)."""
 
     def find_spec(self, fullname, path=None, target=None):
         if new_name(fullname) is None:
@@ -76,11 +76,6 @@ class OldPaths(importlib.abc.MetaPathFinder, importlib.abc.Loader):
         new = new_name(old)
         _warn(old, new)
         sys.modules[old] = importlib.import_module(new)  # what the import returns
-
-    def get_code(self, fullname):
-        new = new_name(fullname)
-        _warn(fullname, new)
-        return importlib.util.find_spec(new).loader.get_code(new)
 
 
 def install() -> None:

@@ -7,7 +7,7 @@ the states a model can reach (:mod:`~mqteach.model.reach`), the synthetic object
 weighs the objectives into one number (:mod:`~mqteach.model.sof`), the maps of the course
 and of the literature (:mod:`mqteach.model.maps`), Gymnasium's toy-text worlds as models
 (:mod:`~mqteach.model.toy_text`) and the grid as a continuous world
-(:mod:`~mqteach.model.continuous`). The bottom layer: its modules import only each other
+(:mod:`~mqteach.model.continuous`). The bottom layer. May import only each other
 and :mod:`mqteach.validation` (numpy and scipy outside the package), never
 ``exact``, ``learn``, ``study`` or anything above (tests/test_architecture.py).
 """
