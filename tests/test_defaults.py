@@ -60,7 +60,7 @@ def test_the_default_weights_are_written_once():
                     continue
                 if value in ((0.5, 0.5), [0.5, 0.5]):
                     found.append(f"{path.relative_to(ROOT)}:{node.lineno}")
-    assert [f.split(":")[0] for f in found] == ["config.py"], found
+    assert [f.split(":")[0] for f in found] == [str(Path("learn") / "config.py")], found
 
 
 def test_each_named_default_and_the_planner_list_are_defined_in_one_module():
@@ -73,7 +73,8 @@ def test_each_named_default_and_the_planner_list_are_defined_in_one_module():
                     where[t.id].append(str(path.relative_to(ROOT)))
     twice = {k: v for k, v in where.items() if len(v) > 1}
     assert not twice, twice
-    assert where["DEFAULT_MAX_STEPS"] == ["config.py"] and where["DEFAULT_GAMMA"] == ["dp.py"]
+    assert where["DEFAULT_MAX_STEPS"] == ["registration.py"]
+    assert where["DEFAULT_GAMMA"] == [str(Path("exact") / "dp.py")]
     assert where["PLANNERS"] == [str(Path("baselines") / "ompl_planners.py")]
 
 
