@@ -24,7 +24,7 @@ from importlib import import_module
 
 COMMANDS = {
     "reproduce": (
-        "mqteach.reproduce",
+        "mqteach.study.reproduce",
         "run the paper's experiment; write Figures 2-4 and the claims table",
     ),
     "drift": (

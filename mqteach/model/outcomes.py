@@ -126,7 +126,7 @@ def check_dense_size(S: int, A: int, what: str = "mdp.P", name: str | None = Non
         raise DenseModelTooLarge(
             f"{what} would be a dense (S, A, S) = ({S}, {A}, {S}) array of {_size(need)} for "
             f"{model} with {S} states, over the {_size(DENSE_LIMIT_BYTES)} limit of "
-            "mqteach.outcomes.DENSE_LIMIT_BYTES. Every algorithm in mqteach reads the sparse "
+            "mqteach.model.outcomes.DENSE_LIMIT_BYTES. Every algorithm in mqteach reads the sparse "
             "mdp.outcomes; use them, or mdp.transition_matrix() (scipy.sparse, any size)."
         )
 
