@@ -32,12 +32,12 @@ class DriftGridEnv(gym.Env):
 
     ## Description
     A robot crosses a grid from a start to a goal through a current that displaces
-    it stochastically (see :mod:`mqteach.drift`), trading path length against
-    safety (see :mod:`mqteach.rewards`). Any :class:`~mqteach.momdp.MOMDP` can be
+    it stochastically (see :mod:`mqteach.model.drift`), trading path length against
+    safety (see :mod:`mqteach.model.rewards`). Any :class:`~mqteach.model.momdp.MOMDP` can be
     wrapped too; it is then sampled from its ``outcomes``.
 
     ## Action Space
-    ``Discrete(A)``: for grids, the moves of :mod:`mqteach.actions` (0 up, 1 right,
+    ``Discrete(A)``: for grids, the moves of :mod:`mqteach.model.actions` (0 up, 1 right,
     2 down, 3 left, then the diagonals 4 up-right, 5 down-right, 6 down-left, 7 up-left).
 
     ## Observation Space

@@ -5,7 +5,7 @@ of minimum cost paths", IEEE Trans. SSC 4(2).
 
 A static planner ignores the current: it plans on the MDP with zero drift, and
 the comparison with a learned policy shows what that costs. Its moves are the
-MDP's (:func:`mqteach.drift.land` with zero displacement of the current, so a
+MDP's (:func:`mqteach.model.drift.land` with zero displacement of the current, so a
 move whose segment touches an obstacle cell collides and is not an edge: no
 corner cutting). The cost of a move a from cell u into cell v is the MDP's own
 synthetic objective, negated (weights w normalised to sum to 1):

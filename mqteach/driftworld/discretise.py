@@ -10,7 +10,7 @@ u, so during that move the water carries the robot
 
 with u_bar the current's mean over the cell (averaged over sample points in it and
 over one period of a time-varying field; gusts excluded: the learner meets them as
-noise). The grid's drift rule (:mod:`mqteach.drift`) can add one whole-cell
+noise). The grid's drift rule (:mod:`mqteach.model.drift`) can add one whole-cell
 displacement ``drift`` to a move with probability ``drift_prob``, otherwise none. So
 with the nearest of the 8 directions d (a step of length |d| = 1 or sqrt 2 cells)
 to u_bar,

@@ -14,7 +14,7 @@ the values it returns are those of one policy, computed by a linear solve:
 gamma = 1 is allowed only where it is well defined: every policy must end (for
 value iteration), or the policy evaluated must end (for policy evaluation).
 
-Everything runs on the sparse outcomes (:class:`mqteach.momdp.Outcomes`), never on a
+Everything runs on the sparse outcomes (:class:`mqteach.model.momdp.Outcomes`), never on a
 dense (S, A, S) array: a sweep gathers the K next values of every (s, a), and the
 linear solve is sparse (scipy.sparse.linalg's LU, imported on first use). Sparse
 wins at every size here: 1.8 ms against 16 ms for the dense LAPACK solve on the

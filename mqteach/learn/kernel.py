@@ -5,7 +5,7 @@
 ones a notebook imports: the rules of :mod:`mqteach.selection` (dispatched by
 :func:`mqteach.strategies.select_action`), the update of :mod:`mqteach.td`, the SOF of
 :mod:`mqteach.sof`, the step sizes of :mod:`mqteach.schedules` and the random stream
-of :mod:`mqteach.splitmix`. Where numba is missing, or ``MQTEACH_NO_NUMBA=1`` is set,
+of :mod:`mqteach.learn.splitmix`. Where numba is missing, or ``MQTEACH_NO_NUMBA=1`` is set,
 the very same functions run uncompiled: a couple of hundred times slower, same bits.
 Why numba: the loop stays readable Python with a single source for both paths, and
 runs within a small factor of a C loop over the same arrays (``python -m
@@ -20,7 +20,7 @@ every ~0.1 s (a progress bar, Ctrl-C) without changing a bit of the result.
 Draws per step, in order: one for an epsilon-greedy coin (plus one for the random
 action if exploring), or one for the roulette/softmax wheel; one more whenever a
 greedy choice has ties; one for the outcome of the move (inverse CDF over
-``mdp.outcomes.cumulative``, as :meth:`mqteach.momdp.Outcomes.sample` does); one
+``mdp.outcomes.cumulative``, as :meth:`mqteach.model.momdp.Outcomes.sample` does); one
 more for a tie in the TD target's a*. Episodes start with one draw when the start
 is a distribution.
 """
@@ -275,7 +275,7 @@ def compiled():
 
 def loop():
     """:func:`run` as it is called: compiled if :func:`use_numba`, else plain Python
-    (call it under :func:`mqteach.splitmix.wrapping`)."""
+    (call it under :func:`mqteach.learn.splitmix.wrapping`)."""
     return compiled() if use_numba() else run
 
 

@@ -4,7 +4,7 @@
 strategy's rule on SOF(Q(s, .)), observe the vector reward and next state, and apply
 the vector TD update of :mod:`mqteach.td` to all m objectives. It accepts
 
-* a :class:`~mqteach.gridworld.GridWorld`, a :class:`~mqteach.momdp.MOMDP` or an
+* a :class:`~mqteach.model.gridworld.GridWorld`, a :class:`~mqteach.model.momdp.MOMDP` or an
   unwrapped :class:`~mqteach.env.DriftGridEnv` (also behind Gymnasium's bookkeeping
   wrappers ``TimeLimit``, ``OrderEnforcing``, ``PassiveEnvChecker``, as ``gym.make``
   returns it): the fast path, the compiled loop of :mod:`mqteach.kernel` sampling

@@ -133,7 +133,7 @@ class ContinuousWorld:
 
     def danger(self, x, y):
         """The continuous safety penalty at (x, y): the grid's penalty field of
-        :mod:`mqteach.rewards`, interpolated bilinearly between cell centres (and held
+        :mod:`mqteach.model.rewards`, interpolated bilinearly between cell centres (and held
         constant beyond the outer centres). At every cell centre it equals
         ``grid.penalty`` exactly, so a continuous path is scored on the field the grid
         policies were trained on; between centres it is continuous."""

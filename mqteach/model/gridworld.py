@@ -8,8 +8,8 @@ Map characters::
 
 Coordinates are (row, col), row 0 at the top. States are the non-obstacle cells,
 numbered in row-major order (``grid.state_of[r, c]``, ``grid.cells[s]``).
-Moves are :mod:`mqteach.actions`; the current is :mod:`mqteach.drift`; rewards are
-:mod:`mqteach.rewards` (objective 0 path, objective 1 safety).
+Moves are :mod:`mqteach.model.actions`; the current is :mod:`mqteach.model.drift`; rewards are
+:mod:`mqteach.model.rewards` (objective 0 path, objective 1 safety).
 
 A GridWorld is immutable: its model, :attr:`GridWorld.mdp`, is built once from the
 sparse :attr:`GridWorld.outcomes` (no (S, A, S) array, whatever the map's size) and
@@ -50,7 +50,7 @@ class GridWorld:
         drift_prob: probability that the current acts on a move, a scalar or (H, W)
             per cell; otherwise the robot moves exactly as commanded.
         danger_radius: how far (in cells) the safety penalty reaches around
-            unsafe cells (see :mod:`mqteach.rewards`).
+            unsafe cells (see :mod:`mqteach.model.rewards`).
         collision_penalty: added to the safety cost of a move that collides.
     """
 
@@ -248,7 +248,7 @@ class GridWorld:
 
     @cached_property
     def penalty(self) -> np.ndarray:
-        """(H, W) the safety penalty of entering each cell (see :mod:`mqteach.rewards`)."""
+        """(H, W) the safety penalty of entering each cell (see :mod:`mqteach.model.rewards`)."""
         p = safety_penalty(self.danger, self.danger_radius)
         p[self.obstacles] = 0.0
         p.setflags(write=False)
@@ -282,11 +282,11 @@ class GridWorld:
 
     @cached_property
     def outcomes(self) -> Outcomes:
-        """The whole model in sparse form (see :class:`mqteach.momdp.Outcomes`).
+        """The whole model in sparse form (see :class:`mqteach.model.momdp.Outcomes`).
 
         Outcome 0 is "the current acts" (probability drift_prob), outcome 1 "it does
         not"; where both land alike they are merged into outcome 0, and where the
-        current never acts outcome 1 comes first. Rewards: :func:`mqteach.rewards.move_rewards`.
+        current never acts outcome 1 comes first. Rewards: :func:`mqteach.model.rewards.move_rewards`.
         """
         S, A = self.n_states, self.n_actions
         cells = np.repeat(self.cells, A, axis=0)  # (S*A, 2), state-major

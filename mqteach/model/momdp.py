@@ -19,7 +19,7 @@ The textbook arrays are views built from the outcomes on first use:
 * ``R[s, a]`` the expected vector reward (S, A, m).
 
 ``P`` grows as S squared (a 200 x 200 map would need 90 GiB), so it is refused
-above :data:`mqteach.outcomes.DENSE_LIMIT_BYTES` (256 MB) with an error naming the size; nothing in the
+above :data:`mqteach.model.outcomes.DENSE_LIMIT_BYTES` (256 MB) with an error naming the size; nothing in the
 package needs it. ``mdp.transition_matrix()`` gives the same numbers as a
 scipy.sparse matrix at any size.
 """

@@ -1,7 +1,7 @@
 """The sparse form of a finite MDP's model: K outcomes per (state, action).
 
 This is the one representation of transitions and rewards in mqteach (see
-:mod:`mqteach.momdp` for the model built on it). Dense (S, A, S) arrays are built
+:mod:`mqteach.model.momdp` for the model built on it). Dense (S, A, S) arrays are built
 from it only on request, and refused above :data:`DENSE_LIMIT_BYTES`.
 """
 

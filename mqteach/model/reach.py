@@ -14,7 +14,7 @@ probability. Three questions about a model are answered on that graph:
 
 Every search works frontier by frontier over the sparse outcomes, in time
 proportional to the number of edges, never on a dense (S, S) matrix. Each takes a
-GridWorld or an MOMDP (:func:`mqteach.momdp.as_mdp`). What happens
+GridWorld or an MOMDP (:func:`mqteach.model.momdp.as_mdp`). What happens
 after a terminal state is ignored, as in every algorithm of the package: episodes
 end there, so no edge leaves a terminal state.
 """

@@ -35,7 +35,7 @@ def policy_agreement(greedy_actions, optimal_actions, cells) -> float:
 def distance_to_path(grid: GridWorld, path, metric: str = "chebyshev") -> np.ndarray:
     """(S,) the distance in cells from every state's cell to the nearest cell of ``path``.
 
-    ``path``: (n,) states (as :func:`mqteach.paths.most_likely_path` returns) or (n, 2)
+    ``path``: (n,) states (as :func:`mqteach.exact.paths.most_likely_path` returns) or (n, 2)
     (row, col) cells. ``metric``: ``"chebyshev"`` (king's moves, the 8-move grid's
     distance ignoring obstacles: max(|drow|, |dcol|)) or ``"euclidean"``.
     """

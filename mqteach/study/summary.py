@@ -4,7 +4,7 @@ The one summary the experiment (:class:`mqteach.experiment.ExperimentResult`) an
 the exploration lab (:class:`mqteach.widgets.ExplorationLab`) both show:
 
 * the final path: the most likely path of the final greedy policy
-  (:func:`mqteach.paths.most_likely_path`), whether it reaches the goal and whether
+  (:func:`mqteach.exact.paths.most_likely_path`), whether it reaches the goal and whether
   any of its moves collides (:func:`mqteach.measures.path_collisions`);
 * the episode lengths over the first and the last ``window`` episodes, against the
   expected steps of the DP-optimal policy (:func:`mqteach.measures.expected_steps`);

@@ -3,7 +3,7 @@ each with its reference.
 
 * grids (:mod:`.grids`): Sutton and Barto's windy gridworld and the default map, a
   reconstruction of Wei and Ni (2019), Figure 2(a) (``grid.mdp.with_objective`` adds
-  an objective, e.g. :func:`mqteach.rewards.energy`).
+  an objective, e.g. :func:`mqteach.model.energy.energy`).
 * :func:`deep_sea_treasure` (Vamplew et al. 2011; convex values of Yang et al. 2019):
   two objectives, its published front :data:`DST_CONVEX_FRONT_099`.
 * :func:`fruit_tree` (Yang et al. 2019): six objectives, every leaf on the convex
