@@ -27,7 +27,12 @@ PACKAGE = ROOT / "mqteach"
 # re-exports every layer) is only itself.
 LAYERS = [
     # checks and plumbing every layer shares; they import nothing of mqteach
-    ("base", ["mqteach.validation", "mqteach._checks", "mqteach.outputs", "mqteach._moved"]),
+    # (mqteach.parallel: joblib over seeded tasks, importing only validation)
+    (
+        "base",
+        ["mqteach.validation", "mqteach._checks", "mqteach.outputs", "mqteach._moved"]
+        + ["mqteach.parallel"],
+    ),
     ("model", ["mqteach.model"]),  # what the world is
     ("exact", ["mqteach.exact"]),  # the answers known exactly
     ("env", ["mqteach.registration", "mqteach.env"]),  # the model as a Gymnasium env
@@ -43,6 +48,7 @@ LAYERS = [
     (
         "commands",
         ["mqteach", "mqteach.__main__", "mqteach.cli", "mqteach.argtypes", "mqteach.warmup"]
+        + ["mqteach.binder"]  # `mqteach binder-links`
         + ["mqteach.study.reproduce", "mqteach.driftworld.cli"]
         + ["mqteach.grading.cli", "mqteach.grading.__main__"],
     ),
