@@ -52,10 +52,10 @@ def fixtures():
 
 def probes():
     """(label, parameter, kind, thunk): kind "bad" or "extreme"."""
-    import mqteach
-    from mqteach import GridWorld, maps, value_iteration
     import importlib
 
+    import mqteach
+    from mqteach import GridWorld, value_iteration
     from mqteach.driftworld import currents, evaluate
 
     simulate = importlib.import_module("mqteach.driftworld.simulate")
