@@ -46,8 +46,9 @@ class Agent:
     a GridWorld, MOMDP or unwrapped DriftGridEnv, a TrainConfig and/or its fields)."""
 
     def __init__(self, model, config=None, *, record_visits: bool = False, **overrides):
-        from .learner import _as_rng, _config, _max_steps, _model_of
+        from .learner import _as_rng, _config, _max_steps, _model_of, check_run_memory
         from .sof import normalise_weights
+        from .validation import check_flag
 
         self.config = cfg = _config(config, (), overrides)
         mdp, limit, _ = _model_of(model)
@@ -56,6 +57,8 @@ class Agent:
                 "Agent steps a model (GridWorld, MOMDP or an unwrapped DriftGridEnv); "
                 f"got {type(model).__name__}: train() handles other environments"
             )
+        record_visits = check_flag("record_visits", record_visits)
+        check_run_memory(cfg.episodes, mdp)
         self.mdp, self.strategy = mdp, make_strategy(cfg.strategy)
         self.max_steps = _max_steps(cfg, limit)
         self.weights = normalise_weights(cfg.weights, mdp.n_objectives)

@@ -36,6 +36,9 @@ DEFAULT_STRATEGY = "softmax"
 DEFAULT_EPISODES = 1000
 DEFAULT_ALPHA = 0.5
 DEFAULT_MAX_STEPS = 1000  # also the environment's step limit (mqteach.env imports it)
+# The longest episode any run or environment allows: a billion steps is minutes of the
+# compiled loop for one episode (and the loop counts steps in 64-bit integers).
+MAX_EPISODE_STEPS = 10**9
 DEFAULT_Q_INIT = 0.0
 DEFAULT_SEED = 0
 
@@ -104,6 +107,7 @@ class TrainConfig:
         "the step limit per episode; None: the environment's own limit, else "
         f"{DEFAULT_MAX_STEPS}. A cut episode bootstraps its last step",
         low=1,
+        high=MAX_EPISODE_STEPS,
         ui=(50, 5000, 50),
     )
     q_init: float = _field(
@@ -130,7 +134,7 @@ class TrainConfig:
         put("alpha", float(self.alpha) if isinstance(self.alpha, numbers.Real) else alpha)
         put("gamma", check_probability("gamma", self.gamma))
         if self.max_steps is not None:
-            put("max_steps", check_positive_int("max_steps", self.max_steps))
+            put("max_steps", check_max_steps("max_steps", self.max_steps))
         put("q_init", check_real("q_init", self.q_init))
         put("seed", check_seed(self.seed))
 
@@ -199,6 +203,13 @@ def check_weights_values(weights) -> tuple:
             f"got {short_repr(weights)}"
         )
     return values
+
+
+def check_max_steps(name: str, value) -> int:
+    """A step limit per episode: an integer in [1, :data:`MAX_EPISODE_STEPS`]."""
+    return check_positive_int(
+        name, value, maximum=MAX_EPISODE_STEPS, why="a longer episode would run for hours"
+    )
 
 
 def check_seed(seed):

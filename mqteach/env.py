@@ -12,11 +12,11 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from .config import DEFAULT_MAX_STEPS
+from .config import DEFAULT_MAX_STEPS, check_max_steps
 from .gridworld import GridWorld
 from .momdp import as_mdp
 from .registration import ENV_ID, register_envs
-from .validation import check_positive_int, short_repr
+from .validation import check_options, check_seed, short_repr
 
 # Colours of the rgb_array rendering (RGB 0-255).
 _FREE, _OBSTACLE, _START, _GOAL, _ROBOT = (
@@ -81,7 +81,7 @@ class DriftGridEnv(gym.Env):
         self.mdp = as_mdp(model)
         self.grid = model if isinstance(model, GridWorld) else None
         if max_episode_steps is not None:
-            max_episode_steps = check_positive_int("max_episode_steps", max_episode_steps)
+            max_episode_steps = check_max_steps("max_episode_steps", max_episode_steps)
         self.max_episode_steps = max_episode_steps
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(
@@ -100,7 +100,12 @@ class DriftGridEnv(gym.Env):
         self.steps = 0
 
     def reset(self, *, seed=None, options=None):
-        super().reset(seed=seed)
+        """Back to a start state (drawn from the model's start distribution).
+
+        ``seed``: an integer >= 0 or None. ``options``: None or ``{}`` (this
+        environment reads no options; any key is refused by name, not ignored)."""
+        check_options("options", options)
+        super().reset(seed=check_seed("seed", seed, allow_none=True))
         start = self.mdp.start_distribution
         self.state = int(self.np_random.choice(self.mdp.n_states, p=start))
         self.steps = 0

@@ -40,7 +40,7 @@ from .config import (
 )
 from .dp import Solution, value_iteration
 from .gridworld import GridWorld
-from .learner import TrainResult, train
+from .learner import TrainResult, check_run_memory, train
 from .measures import expected_steps, path_collisions
 from .metrics import (
     NEAR_FAR_BINS,
@@ -60,7 +60,7 @@ from .summary import (
     summarise_run,
     summarise_strategy,
 )
-from .validation import _show, check_flag, check_positive_int
+from .validation import _show, check_flag, check_jobs, check_positive_int
 
 DEFAULT_RUNS = 10  # the paper's runs per strategy
 RUNS = FieldInfo(
@@ -227,6 +227,7 @@ def run_experiment(
     max_steps: int | None = None,
     progress: bool = True,
     record_visits: bool = False,
+    jobs: int = 1,
 ) -> ExperimentResult:
     """The paper's protocol: every strategy, ``runs`` runs of ``episodes`` episodes.
 
@@ -239,6 +240,9 @@ def run_experiment(
         record_visits: count every run's state visits (``TrainResult.visits``), so the
             summary reports the cells explored (``StrategySummary.coverage``) and the
             claims judge exploration on them too.
+        jobs: worker processes for the runs (joblib; -1: one per core). Every run has
+            its own seed, so the result is the same bit for bit for every ``jobs``; under
+            ``with joblib.parallel_backend("dask"):`` the runs go to a Dask cluster.
         Other arguments as in :func:`mqteach.learner.train` (defaults:
         :mod:`mqteach.config`), the same for all runs.
 
@@ -252,6 +256,8 @@ def run_experiment(
     grid = model if isinstance(model, GridWorld) else None
     runs = check_positive_int("runs", runs)
     progress = check_flag("progress", progress)
+    record_visits = check_flag("record_visits", record_visits)
+    jobs = check_jobs("jobs", jobs)
     base = TrainConfig(
         weights=weights, episodes=episodes, alpha=alpha, gamma=gamma, max_steps=max_steps
     )  # checked once, before anything runs
@@ -259,10 +265,14 @@ def run_experiment(
     names = [s.name for s in strats]
     if len(set(names)) != len(names) or not names:
         raise ValueError(f"strategies must have distinct names, got {names}")
+    check_run_memory(base.episodes, mdp, runs * len(strats), name="runs")
     seeds = run_seeds(seed, runs)
     optimal = value_iteration(mdp, weights, gamma)  # fails fast (e.g. gamma 1, no end)
     configs = [(strat, base.replace(strategy=strat, seed=s)) for strat in strats for s in seeds]
-    results, stopped = _train_all(mdp, configs, record_visits, progress)
+    if jobs == 1:
+        results, stopped = _train_all(mdp, configs, record_visits, progress)
+    else:
+        results, stopped = _train_parallel(mdp, configs, record_visits, progress, jobs)
     if stopped:
         results = _partial(results, names, runs)
     return ExperimentResult(results, mdp, optimal, seeds, grid, interrupted=stopped)
@@ -291,6 +301,32 @@ def _train_all(mdp, configs, record_visits: bool, progress: bool):
             runs.append(r)
             bar.update()
     return results, False
+
+
+def _train_parallel(mdp, configs, record_visits: bool, progress: bool, jobs: int):
+    """:func:`_train_all` through joblib (:func:`mqteach.parallel.run_tasks`): the runs
+    come back in order; Ctrl-C keeps those finished before it (``(results, True)``)."""
+    from tqdm.auto import tqdm
+
+    from .parallel import run_tasks
+
+    results: dict[str, list[TrainResult]] = {}
+    tasks = [(mdp, cfg, record_visits) for _, cfg in configs]
+    with tqdm(total=len(configs), desc="MQ-Learning runs", disable=not progress) as bar:
+        done = run_tasks(_train_one, tasks, jobs, on_result=lambda _: bar.update())
+        try:
+            for (strat, _), r in zip(configs, done):
+                if r.interrupted:  # Ctrl-C reached a worker too
+                    return results, True
+                results.setdefault(strat.name, []).append(r)
+        except KeyboardInterrupt:
+            return results, True
+    return results, False
+
+
+def _train_one(mdp, cfg, record_visits):
+    """One run (a task of :func:`_train_parallel`, picklable)."""
+    return train(mdp, cfg, record_visits=record_visits)
 
 
 def _partial(results: dict, names: list, runs: int) -> dict:

@@ -32,9 +32,25 @@ from .actions import moves
 from .drift import check_drift, check_drift_prob, land_many
 from .momdp import MOMDP, Outcomes
 from .rewards import OBJECTIVES, move_rewards, safety_penalty
-from .validation import _show, check_bool_array, check_nonnegative
+from .validation import _show, check_bool_array, check_memory, check_nonnegative, check_state
 
 MAP_CHARS = "#SG.123456789"
+
+
+# Peak memory of building a grid's model, per (free cell, action): the landing of both
+# outcomes, their rewards and the reachability graph (measured: about 320 bytes).
+MODEL_BYTES_PER_MOVE = 400
+
+
+def check_grid_memory(name: str, shape, actions) -> None:
+    """Refuse a map whose model would not fit in memory, before it is built."""
+    n_actions = actions if isinstance(actions, int) and actions in (4, 8) else 8
+    H, W = shape
+    check_memory(
+        name, (H, W), H * W * n_actions * MODEL_BYTES_PER_MOVE,
+        f"{H * W:,} cells x {n_actions} actions x about {MODEL_BYTES_PER_MOVE} bytes per move",
+        shown=f"{name} of a {H} x {W} map",
+    )  # fmt: skip
 
 
 class GridWorld:
@@ -72,6 +88,7 @@ class GridWorld:
                 f"obstacles must be a non-empty (H, W) array, got shape {obstacles.shape}"
             )
         H, W = obstacles.shape
+        check_grid_memory("obstacles", obstacles.shape, actions)
         danger = np.array(danger)
         if danger.shape != (H, W) or not np.issubdtype(danger.dtype, np.integer):
             raise ValueError(
@@ -130,6 +147,7 @@ class GridWorld:
                     raise ValueError(
                         f"map character {ch!r} at (row {i}, col {j}) is not one of {MAP_CHARS!r}"
                     )
+        check_grid_memory("text", (len(lines), width), actions)
         chars = np.array([list(line) for line in lines])
         cells = {}
         for mark, name in (("S", "start"), ("G", "goal")):
@@ -349,6 +367,8 @@ class GridWorld:
     # ------------------------------------------------------------------ display
     def render_text(self, state: int | None = None) -> str:
         """The map as text, with the robot as ``R`` in ``state`` if given."""
+        if state is not None:
+            state = check_state("state", state, self.n_states)
         rows = [list(line) for line in self.to_ascii().splitlines()]
         if state is not None:
             r, c = self.cells[state]

@@ -52,6 +52,7 @@ from .momdp import MOMDP, as_mdp
 from .sof import normalise_weights
 from .splitmix import key_from
 from .strategies import make_strategy
+from .validation import check_flag, check_memory
 
 __all__ = ["DEFAULT_ALPHA", "DEFAULT_EPISODES", "DEFAULT_MAX_STEPS", "DEFAULT_WEIGHTS"]
 __all__ += ["TrainConfig", "TrainResult", "train"]
@@ -151,9 +152,12 @@ def train(
             paper's point: fitness-proportionate selection needs fitness >= 0).
     """
     cfg = _config(config, legacy, overrides)
+    record_visits = check_flag("record_visits", record_visits)
+    progress = check_flag("progress", progress)
     strat = make_strategy(cfg.strategy)
     rng = _as_rng(cfg.seed)
     mdp, limit, env = _model_of(env_or_mdp)
+    check_run_memory(cfg.episodes, mdp)
     max_steps = _max_steps(cfg, limit)
     explore = np.ascontiguousarray(strat.schedule_values(cfg.episodes), dtype=float)
     args = dict(cfg=cfg, strat=strat, explore=explore, max_steps=max_steps, rng=rng)
@@ -215,6 +219,26 @@ def _config(config, legacy, overrides) -> TrainConfig:
     return (
         (config or TrainConfig()).replace(**overrides) if overrides else (config or TrainConfig())
     )
+
+
+def run_bytes(episodes: int, mdp=None) -> int:
+    """The memory one run of ``episodes`` keeps: per episode its steps, returns,
+    collisions and exploration (8 bytes each, ``m`` returns), and the model's Q-table,
+    visit counts and greedy policy (``mdp`` None: two objectives, no table)."""
+    m = 2 if mdp is None else mdp.n_objectives
+    table = 0 if mdp is None else mdp.n_states * mdp.n_actions * (8 * m + 16)
+    return 8 * (3 + m) * int(episodes) + table
+
+
+def check_run_memory(episodes: int, mdp=None, runs: int = 1, name: str = "episodes") -> None:
+    """Refuse ``runs`` runs of ``episodes`` before anything is allocated when they would
+    not fit in memory (:func:`mqteach.validation.check_memory`)."""
+    value = episodes if name == "episodes" else runs
+    check_memory(
+        name, value, runs * run_bytes(episodes, mdp),
+        f"{runs:,} run(s) x {episodes:,} episodes, {8 * (3 + (2 if mdp is None else mdp.n_objectives))} "
+        "bytes per episode plus the Q-table",
+    )  # fmt: skip
 
 
 def _max_steps(cfg: TrainConfig, limit: int | None) -> int:

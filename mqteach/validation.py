@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import os
 
 import numpy as np
 
@@ -52,10 +53,13 @@ def check_real(
     *,
     low_open: bool = False,
     high_open: bool = False,
+    unit: str = "",
 ) -> float:
     """A finite real number in the interval from ``low`` to ``high`` (closed unless
-    ``low_open``/``high_open``). NaN and the infinities are always refused."""
+    ``low_open``/``high_open``; ``unit`` is said in the message). NaN and the
+    infinities are always refused."""
     allowed = describe_range(low, high, low_open=low_open, high_open=high_open)
+    allowed += f" ({unit})" if unit else ""
     if not _is_real(value):
         raise TypeError(f"{name} must be {allowed}, got {short_repr(value)}")
     value = float(value)
@@ -81,18 +85,140 @@ def check_gamma(gamma) -> float:
     return check_probability("gamma", gamma)
 
 
-def check_positive_int(name: str, value, minimum: int = 1) -> int:
-    """An integer >= ``minimum`` (Python or numpy integer; not a bool, not 3.0)."""
+def check_positive_int(
+    name: str, value, minimum: int = 1, maximum: int | None = None, why: str = ""
+) -> int:
+    """An integer >= ``minimum`` (Python or numpy integer; not a bool, not 3.0), and
+    <= ``maximum`` if given (``why``: the reason for the ceiling, said in the message)."""
+    allowed = f">= {minimum}" if maximum is None else f"in [{minimum}, {maximum:,}]"
     if not _is_int(value):
-        raise TypeError(f"{name} must be an integer >= {minimum}, got {short_repr(value)}")
-    if value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+        raise TypeError(f"{name} must be an integer {allowed}, got {short_repr(value)}")
+    if value < minimum or (maximum is not None and value > maximum):
+        reason = f" ({why})" if why and value >= minimum else ""
+        raise ValueError(f"{name} must be an integer {allowed}{reason}, got {value!r}")
     return int(value)
 
 
-def check_seed(name: str, value) -> int:
-    """A seed: an integer >= 0 (numpy's ``SeedSequence`` refuses negative entropy)."""
+def check_seed(name: str, value, allow_none: bool = False) -> int | None:
+    """A seed: an integer >= 0 (numpy's ``SeedSequence`` refuses negative entropy);
+    None too with ``allow_none`` (fresh entropy from the operating system)."""
+    if value is None and allow_none:
+        return None
+    if not _is_int(value):
+        also = " or None" if allow_none else ""
+        raise TypeError(f"{name} must be an integer >= 0{also}, got {short_repr(value)}")
     return check_positive_int(name, value, minimum=0)
+
+
+# Largest worker count ``jobs=`` accepts: far beyond any one machine's cores, a cluster's
+# workers (joblib's Dask backend) are counted by the cluster, not by ``jobs``.
+MAX_JOBS = 1024
+
+
+def check_jobs(name: str, value) -> int:
+    """A worker count for joblib: an integer in [1, :data:`MAX_JOBS`], or -1 for one
+    per CPU core of this machine (joblib's convention). Returned as given (-1 stays -1)."""
+    if _is_int(value) and value == -1:
+        return -1
+    if not _is_int(value):
+        raise TypeError(
+            f"{name} must be an integer in [1, {MAX_JOBS}] or -1 (every core), "
+            f"got {short_repr(value)}"
+        )
+    if not 1 <= value <= MAX_JOBS:
+        raise ValueError(
+            f"{name} must be an integer in [1, {MAX_JOBS}] or -1 (every core), got {value!r}"
+        )
+    return int(value)
+
+
+def memory_budget() -> int:
+    """Bytes one call may plan to hold: half of this machine's physical memory (8 GiB
+    where the operating system does not say)."""
+    try:
+        total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (AttributeError, ValueError, OSError):
+        total = 16 * 2**30
+    return int(total) // 2
+
+
+def format_bytes(n: float) -> str:
+    """``1.5 GB``: a byte count in decimal units."""
+    for unit in ("bytes", "kB", "MB", "GB", "TB", "PB"):
+        if abs(n) < 1000 or unit == "PB":
+            return f"{n:.0f} {unit}" if unit == "bytes" else f"{n:.1f} {unit}"
+        n /= 1000
+    raise AssertionError("unreachable")
+
+
+def check_memory(name: str, value, nbytes: float, what: str, *, shown: str | None = None) -> None:
+    """Refuse a size whose estimated memory ``nbytes`` exceeds :func:`memory_budget`,
+    before anything is allocated: the message names the parameter and its value
+    (``shown``, default ``name=value``), gives the estimate, what it counts (``what``,
+    e.g. ``"40 bytes per episode"``) and the budget."""
+    budget = memory_budget()
+    if nbytes > budget:
+        shown = f"{name}={value!r}" if shown is None else shown
+        raise ValueError(
+            f"{shown} would need about {format_bytes(nbytes)} of memory ({what}); this "
+            f"machine allows {format_bytes(budget)} (half its memory): give a smaller {name}"
+        )
+
+
+def check_point(name: str, value, box=None, unit: str = "m") -> tuple[float, float]:
+    """An (x, y) pair of finite numbers, inside ``box = (x0, y0, x1, y1)`` if given."""
+    where = "" if box is None else f" inside [{box[0]:g}, {box[2]:g}] x [{box[1]:g}, {box[3]:g}]"
+    allowed = f"an (x, y) pair of finite numbers ({unit}){where}"
+    try:
+        items = None if isinstance(value, str | bytes) else list(value)
+    except TypeError:
+        items = None
+    if items is None or len(items) != 2 or not all(_is_real(v) for v in items):
+        raise TypeError(f"{name} must be {allowed}, got {short_repr(value)}")
+    x, y = float(items[0]), float(items[1])
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise ValueError(f"{name} must be {allowed}, got {short_repr(value)}")
+    if box is not None and not (box[0] <= x <= box[2] and box[1] <= y <= box[3]):
+        raise ValueError(f"{name} must be {allowed}, got {short_repr(value)}")
+    return x, y
+
+
+def check_options(name: str, options, allowed=()) -> dict:
+    """A dict of options whose keys are all among ``allowed`` (a function's options
+    that it does not read are refused by name, never ignored); None is ``{}``."""
+    if options is None:
+        return {}
+    if not isinstance(options, dict):
+        raise TypeError(f"{name} must be a dict or None, got {short_repr(options)}")
+    unknown = [k for k in options if k not in allowed]
+    if unknown:
+        reads = f"reads only {', '.join(map(repr, allowed))}" if allowed else "reads none"
+        raise ValueError(
+            f"{name} holds {', '.join(map(repr, unknown))}, which this function does not read "
+            f"(it {reads}), got {short_repr(options)}"
+        )
+    return dict(options)
+
+
+def check_finite_array(name: str, value, shape=None) -> np.ndarray:
+    """A float array of finite numbers (of ``shape`` if given): no NaN, no infinity,
+    no strings or bools."""
+    arr = np.asarray(value)
+    if arr.dtype == bool or not (np.issubdtype(arr.dtype, np.number) or arr.dtype == object):
+        raise TypeError(f"{name} must hold numbers, got {arr.dtype}: {short_repr(value)}")
+    try:
+        arr = arr.astype(float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must hold numbers, got {short_repr(value)}") from None
+    if shape is not None and arr.shape != tuple(shape):
+        raise ValueError(f"{name} must have shape {tuple(shape)}, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        bad = int(np.size(arr) - np.count_nonzero(np.isfinite(arr)))
+        raise ValueError(
+            f"{name} must hold finite numbers, got {bad} NaN or infinite of {arr.size}: "
+            f"{short_repr(value)}"
+        )
+    return arr
 
 
 def check_nonnegative(name: str, value) -> float:
@@ -229,12 +355,18 @@ def check_policy(policy, n_states: int, n_actions: int) -> np.ndarray:
 _show = short_repr
 
 __all__ = [
+    "MAX_JOBS",
     "check_actions",
     "check_bool_array",
+    "check_finite_array",
     "check_flag",
     "check_gamma",
+    "check_jobs",
     "check_mask",
+    "check_memory",
     "check_nonnegative",
+    "check_options",
+    "check_point",
     "check_policy",
     "check_positive_int",
     "check_probability",
@@ -243,5 +375,7 @@ __all__ = [
     "check_state",
     "check_weights",
     "describe_range",
+    "format_bytes",
+    "memory_budget",
     "short_repr",
 ]

@@ -62,9 +62,10 @@ def test_robot_disc_has_the_robots_radius(setup):
     world, water, ctrls = setup
     anim = side_by_side(world, water, ctrls[:1], seed=2, stride=50, time_limit=2.0)
     assert anim.artists["robots"][0].radius == pytest.approx(Robot().radius / world.cell_size)
-    big = Robot(radius=0.45)
+    # (0.38 m + the start jitter of 0.1 cell keeps every start inside the corner cell)
+    big = Robot(radius=0.38)
     anim = side_by_side(world, water, ctrls[:1], seed=2, stride=50, time_limit=2.0, robot=big)
-    assert anim.artists["robots"][0].radius == pytest.approx(0.45 / world.cell_size)
+    assert anim.artists["robots"][0].radius == pytest.approx(0.38 / world.cell_size)
     assert anim.artists["arrows"][0].get_gid() == "current"  # figures.draw_current's quiver
 
 

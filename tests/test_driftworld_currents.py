@@ -232,7 +232,7 @@ def test_default_seed_is_zero_and_none_draws_fresh_water(world):
 def test_bad_current_input(world):
     with pytest.raises(ValueError, match="current must be one of"):
         make_current("gyre", world, 1.0)
-    with pytest.raises(ValueError, match="strength must be >= 0"):
+    with pytest.raises(ValueError, match=r"strength must be a finite number in \[0, 10\] \(m/s\)"):
         make_current("vortex", world, -0.1)
     with pytest.raises(TypeError, match="strength"):
         make_current("vortex", world, "fast")

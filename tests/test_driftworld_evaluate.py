@@ -128,7 +128,20 @@ EVALUATE_BAD = [
     ({"controllers": [object()]}, TypeError, "controllers must hold controllers"),
     ({"time_limit": -1.0}, ValueError, "time_limit"),
     ({"time_limit": float("nan")}, ValueError, "time_limit"),
-    ({"dt": 0.0}, ValueError, "dt must be > 0"),
+    ({"dt": 0.0}, ValueError, r"dt must be a finite number in \[0.001, 0.5\] \(s\), got 0.0"),
+    ({"time_limit": 1e9}, ValueError, r"time_limit must be a finite number in \[0.05, 3600\]"),
+    ({"time_limit": 0.0}, ValueError, "time_limit must be"),
+    (
+        {"dt": 1e-3, "time_limit": 3600.0},
+        ValueError,
+        "is 3,600,000 steps; an episode takes at most 1,000,000",
+    ),
+    ({"strength": 1e300}, ValueError, r"strength must be a finite number in \[0, 10\]"),
+    ({"seeds": 10**9}, ValueError, "seeds=1000000000 would need about"),
+    ({"jobs": 0}, ValueError, r"jobs must be an integer in \[1, 1024\] or -1"),
+    ({"jobs": 2.0}, TypeError, "jobs must be an integer"),
+    ({"current_options": [1]}, TypeError, "current_options must be a dict"),
+    ({"current_options": {"colour": 1}}, TypeError, "colour"),
 ]
 
 
@@ -145,7 +158,7 @@ SWEEP_BAD = [
     ({"strengths": 0.5}, TypeError, "strengths must be an iterable"),
     ({"strengths": []}, ValueError, "strengths must not be empty"),
     ({"strengths": [0.5, float("nan")]}, ValueError, "strength must be a finite number"),
-    ({"strengths": [-1]}, ValueError, "strength must be a finite number >= 0"),
+    ({"strengths": [-1]}, ValueError, r"strength must be a finite number in \[0, 10\]"),
     ({"strengths": [True]}, TypeError, "strength"),
     ({"seeds": "123"}, TypeError, "seeds must be a count"),
 ]

@@ -28,13 +28,12 @@ from .currents import CURRENTS
 from .evaluate import SUMMARY
 from .lineup import DEFAULT_LINEUP, LEARNED, STATIC
 from .robot import Robot
-from .simulate import DT, TIME_LIMIT
+from .simulate import DT, MAX_TIME_LIMIT, TIME_LIMIT
 
 TOP_SPEED = Robot().top_speed  # m/s, of the default robot every controller drives
 # Beyond five times the robot's top speed every controller is only carried along; the
 # grid's drift would be several cells per move (and the map is 20 cells across).
 MAX_STRENGTH = 5.0 * TOP_SPEED
-MAX_TIME_LIMIT = 3600.0  # s: an hour of simulated time, 72,000 steps of DT
 FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
 MAX_SEEDS = 10_000  # episodes per controller and strength: up to 1800 physics steps each
 

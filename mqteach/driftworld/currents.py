@@ -35,11 +35,17 @@ Fields (``make_current(name, world, strength, seed=...)``):
 from __future__ import annotations
 
 import math
-import numbers
 
 import numpy as np
 
-from .._checks import _show, check_nonnegative
+from ..validation import (
+    _show,
+    check_finite_array,
+    check_flag,
+    check_point,
+    check_real,
+    check_seed,
+)
 
 CURRENTS = ("uniform", "vortex", "double-gyre", "grid-drift")
 
@@ -53,6 +59,13 @@ GUST = 0.2  # gust standard deviation, as a fraction of the strength
 GUST_TAU = 2.0  # gust correlation time, seconds
 GUST_DT = 0.25  # time grid of the sampled gust, seconds
 GUST_HORIZON = 600.0  # gust samples cover [0, GUST_HORIZON] s; held constant after
+
+# The fastest current any field takes, m/s: ten times the default robot's top speed (the
+# fastest ocean currents run at about 2.5 m/s); beyond it the simulation means nothing.
+MAX_STRENGTH = 10.0
+MAX_GUST = 1.0  # the gust's standard deviation at most the strength itself
+GYRE_MAX_EPS = 0.5  # beyond it the gyre's x stretch f(x, t) folds over (df/dx < 0)
+MIN_PERIOD = 1.0  # s: the gyre's period at least twenty steps of the simulator
 
 DIRECTIONS = {"north": (0.0, -1.0), "south": (0.0, 1.0), "east": (1.0, 0.0), "west": (-1.0, 0.0)}
 
@@ -72,9 +85,9 @@ class Current:
 
     def __init__(self, world, strength, seed=0, gust: float = GUST):
         self.world = world
-        self.strength = check_nonnegative("strength", strength)
-        self.gust = check_nonnegative("gust", gust)
-        self.seed = seed
+        self.strength = check_strength(strength)
+        self.gust = check_real("gust", gust, 0.0, MAX_GUST)
+        self.seed = check_seed("seed", seed, allow_none=True)
         rng = np.random.default_rng(seed)
         self._phase_rng, gust_rng = rng.spawn(2)
         sigma = self.gust * self.strength
@@ -91,7 +104,10 @@ class Current:
         self._gust_arr = g
 
     def gust_at(self, t: float) -> tuple[float, float]:
-        """The uniform gust velocity at time t (linear interpolation of the samples)."""
+        """The uniform gust velocity at time t >= 0 s (linear interpolation of the samples)."""
+        return self._gust_at(check_time(t))
+
+    def _gust_at(self, t: float) -> tuple[float, float]:
         s = t / GUST_DT
         i = int(s)
         if i >= len(self._gust) - 1:
@@ -101,18 +117,26 @@ class Current:
         return (g0[0] + f * (g1[0] - g0[0]), g0[1] + f * (g1[1] - g0[1]))
 
     def velocity(self, x: float, y: float, t: float) -> tuple[float, float]:
-        """The water velocity (u, v) at one point and time, gust included."""
+        """The water velocity (u, v) at one point (x, y finite, m) and time t >= 0 s,
+        gust included."""
+        x, y = check_real("x", x), check_real("y", y)
+        return self._velocity(x, y, check_time(t))
+
+    def _velocity(self, x: float, y: float, t: float) -> tuple[float, float]:
+        """:meth:`velocity` without the checks: the simulator's path, every step."""
         u, v = self._base(x, y, t, math)
-        gu, gv = self.gust_at(t)
+        gu, gv = self._gust_at(t)
         return (u + gu, v + gv)
 
     def field(self, X, Y, t: float = 0.0, gust: bool = True):
-        """(U, V) arrays on the points (X, Y) at time t (same formulas as velocity)."""
-        X, Y = np.broadcast_arrays(np.asarray(X, dtype=float), np.asarray(Y, dtype=float))
+        """(U, V) arrays on the points (X, Y) (finite, m) at time t >= 0 s (same formulas
+        as velocity); ``gust`` False leaves the gust out."""
+        t, gust = check_time(t), check_flag("gust", gust)
+        X, Y = np.broadcast_arrays(check_finite_array("X", X), check_finite_array("Y", Y))
         U, V = self._base(X, Y, t, np)
         U, V = U + np.zeros(X.shape), V + np.zeros(X.shape)
         if gust:
-            gu, gv = self.gust_at(t)
+            gu, gv = self._gust_at(t)
             U, V = U + gu, V + gv
         return U, V
 
@@ -164,18 +188,20 @@ class Vortex(Current):
 
     def __init__(self, world, strength, seed=0, gust=GUST, centre=None, core=None, clockwise=True):
         super().__init__(world, strength, seed, gust)
+        box = (0.0, 0.0, world.width, world.height)
         self.centre = (
-            (world.width / 2, world.height / 2) if centre is None else tuple(map(float, centre))
+            (world.width / 2, world.height / 2)
+            if centre is None
+            else check_point("centre", centre, box)
         )
         self.core = (
             0.25 * min(world.width, world.height)
             if core is None
-            else check_nonnegative("core", core)
+            else check_real("core", core, 0.0, math.hypot(world.width, world.height), low_open=True)
         )
-        if self.core == 0:
-            raise ValueError("core must be > 0 (the vortex core radius in metres), got 0")
+        self.clockwise = check_flag("clockwise", clockwise)
         # On a map drawn with y south, (dx, dy) -> (-dy, dx) turns clockwise.
-        self._sense = 1.0 if clockwise else -1.0
+        self._sense = 1.0 if self.clockwise else -1.0
 
     def _base(self, x, y, t, xp):
         dx, dy = x - self.centre[0], y - self.centre[1]
@@ -201,10 +227,8 @@ class DoubleGyre(Current):
 
     def __init__(self, world, strength, seed=0, gust=GUST, period=GYRE_PERIOD_S, eps=GYRE_EPS):
         super().__init__(world, strength, seed, gust)
-        self.period = check_nonnegative("period", period)
-        if self.period == 0:
-            raise ValueError("period must be > 0 seconds, got 0")
-        self.eps = check_nonnegative("eps", eps)
+        self.period = check_real("period", period, MIN_PERIOD)
+        self.eps = check_real("eps", eps, 0.0, GYRE_MAX_EPS)
         self.phase = float(self._phase_rng.uniform(0.0, 2 * math.pi))
         self._lx = world.width / 2.0  # metres per nondimensional x unit
         self._ly = world.height  # metres per nondimensional y unit
@@ -273,10 +297,15 @@ def make_current(name: str, world, strength, seed=0, **options) -> Current:
         raise ValueError(f"current must be one of {list(CURRENTS)}, got {_show(name)}")
     if not isinstance(world, ContinuousWorld):
         raise TypeError(f"world must be a ContinuousWorld, got {type(world).__name__}")
-    if isinstance(strength, bool) or not isinstance(strength, numbers.Real):
-        raise TypeError(f"strength must be a real number >= 0 (m/s), got {_show(strength)}")
-    if strength < 0:
-        raise ValueError(
-            f"strength must be >= 0 (the current's peak speed in m/s), got {strength!r}"
-        )
+    check_strength(strength)
     return _CLASSES[name](world, strength, seed=seed, **options)
+
+
+def check_strength(strength) -> float:
+    """A current's peak speed: a finite number in [0, :data:`MAX_STRENGTH`] m/s."""
+    return check_real("strength", strength, 0.0, MAX_STRENGTH, unit="m/s")
+
+
+def check_time(t) -> float:
+    """A time of the simulation: a finite number >= 0 s (the episode starts at 0)."""
+    return check_real("t", t, 0.0, unit="s")

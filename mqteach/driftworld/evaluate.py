@@ -16,14 +16,25 @@ from collections.abc import Callable, Iterable, Mapping
 
 import numpy as np
 
-from ..validation import check_flag, check_nonnegative, short_repr
-from .currents import make_current
+from ..validation import check_flag, check_jobs, check_memory, short_repr
+from .currents import check_strength, make_current
 from .simulate import DT, METRICS, TIME_LIMIT, simulate
 
 KEYS = ("current", "strength", "controller", "seed")
 # The columns of summarise(): the episode count, the success rate, then the mean of
 # every other metric of simulate.METRICS (time_to_goal over successful episodes only).
 SUMMARY = ("n", "success_rate", *(m for m in METRICS if m != "success"))
+# Memory of one row (a dict of KEYS and METRICS): what a sweep keeps per episode.
+ROW_BYTES = 1200
+
+
+def _check_rows(n_rows: int, name: str, value) -> None:
+    check_memory(
+        name,
+        value,
+        n_rows * ROW_BYTES,
+        f"{n_rows:,} episodes, one row of about {ROW_BYTES} bytes each",
+    )
 
 
 def _seeds(seeds) -> list[int]:
@@ -32,6 +43,7 @@ def _seeds(seeds) -> list[int]:
     if isinstance(seeds, numbers.Integral) and not isinstance(seeds, bool | np.bool_):
         if seeds < 1:
             raise ValueError(f"seeds must be >= 1 (a count) or a list of seeds, got {seeds!r}")
+        _check_rows(int(seeds), "seeds", seeds)  # before the list of seeds is made
         return list(range(int(seeds)))
     allowed = "a count (an int >= 1) or an iterable of seeds (ints >= 0)"
     if isinstance(seeds, str | bytes) or not isinstance(seeds, Iterable):
@@ -52,7 +64,7 @@ def _strengths(strengths) -> list[float]:
     allowed = "an iterable of current speeds (finite numbers >= 0, m/s)"
     if isinstance(strengths, str | bytes) or not isinstance(strengths, Iterable):
         raise TypeError(f"strengths must be {allowed}, got {short_repr(strengths)}")
-    out = [check_nonnegative("strength", s) for s in strengths]
+    out = [check_strength(s) for s in strengths]
     if not out:
         raise ValueError("strengths must not be empty")
     return out
@@ -91,7 +103,7 @@ def evaluate(
     time_limit: float = TIME_LIMIT,
     progress: bool = True,
     current_options: dict | None = None,
-    _bar=None,
+    jobs: int = 1,
 ) -> list[dict]:
     """One row per (controller, seed): :data:`KEYS` and the episode's :data:`METRICS`.
 
@@ -103,34 +115,33 @@ def evaluate(
         seeds: a count N (seeds 0..N-1) or the seeds themselves.
         progress: show a tqdm progress bar.
         current_options: extra arguments of :func:`make_current`.
+        jobs: worker processes (joblib; -1: one per core), or the workers of the
+            joblib backend in force (``joblib.parallel_backend("dask")``). Every
+            episode's seed is its own, so the rows are the same for every ``jobs``.
     """
-    from tqdm.auto import tqdm
+    return sweep(
+        world, controllers, current, [strength], seeds, progress=progress, robot=robot, dt=dt,
+        time_limit=time_limit, current_options=current_options, jobs=jobs,
+        _desc=f"{current} {strength:g}" if isinstance(strength, numbers.Real) else current,
+    )  # fmt: skip
 
-    items = _controllers(controllers)
-    seed_list = _seeds(seeds)
-    progress = check_flag("progress", progress)
-    options = dict(current_options or {})
-    make_current(current, world, strength, seed=0, **options)  # validate before the loop
-    bar = _bar or tqdm(
-        total=len(items) * len(seed_list), disable=not progress, desc=f"{current} {strength:g}"
-    )
+
+def _seed_rows(world, items, current, strength, seed, options, robot, dt, time_limit):
+    """The rows of one seed, one per controller: a task of :func:`sweep` (every
+    controller meets the current of this seed, from the start of this seed)."""
+    water = make_current(current, world, strength, seed=seed, **options)
     rows = []
-    for seed in seed_list:
-        water = make_current(current, world, strength, seed=seed, **options)
-        for ctrl in items:
-            ep = simulate(world, water, ctrl, robot=robot, seed=seed, dt=dt, time_limit=time_limit)
-            rows.append(
-                {
-                    "current": current,
-                    "strength": float(strength),
-                    "controller": ctrl.label,
-                    "seed": seed,
-                    **ep.metrics,
-                }
-            )
-            bar.update(1)
-    if _bar is None:
-        bar.close()
+    for ctrl in items:
+        ep = simulate(world, water, ctrl, robot=robot, seed=seed, dt=dt, time_limit=time_limit)
+        rows.append(
+            {
+                "current": current,
+                "strength": float(strength),
+                "controller": ctrl.label,
+                "seed": seed,
+                **ep.metrics,
+            }
+        )
     return rows
 
 
@@ -141,23 +152,49 @@ def sweep(
     strengths=(0.0, 0.25, 0.5, 0.75, 1.0),
     seeds=10,
     progress: bool = True,
-    **kwargs,
+    robot=None,
+    dt: float = DT,
+    time_limit: float = TIME_LIMIT,
+    current_options: dict | None = None,
+    jobs: int = 1,
+    _desc: str | None = None,
 ) -> list[dict]:
     """:func:`evaluate` at each strength; ``lineup(strength)`` may build the
-    controllers for each (a learned policy trained for that current), or be fixed."""
+    controllers for each (a learned policy trained for that current), or be fixed.
+
+    The controllers of every strength are built first (here, in order: training is
+    seeded by the lineup); then every (strength, seed) is one task, run in order or by
+    ``jobs`` workers (:func:`mqteach.parallel.run_tasks`): the same rows, in the same
+    order, for every ``jobs``."""
     from tqdm.auto import tqdm
+
+    from ..parallel import run_tasks
+    from .simulate import Robot, _checked
 
     strengths = _strengths(strengths)
     seed_list = _seeds(seeds)
     progress = check_flag("progress", progress)
+    jobs = check_jobs("jobs", jobs)
+    if current_options is not None and not isinstance(current_options, Mapping):
+        raise TypeError(
+            f"current_options must be a dict of make_current's options or None, "
+            f"got {short_repr(current_options)}"
+        )
+    options = dict(current_options or {})  # make_current refuses the names it does not take
+    robot = Robot() if robot is None else robot
+    tasks = []
+    for s in strengths:
+        water = make_current(current, world, s, seed=0, **options)  # checked before any run
+        _checked(world, water, robot, dt, time_limit, 0.0, None)
+        items = _controllers(lineup(s) if callable(lineup) else lineup)
+        _check_rows(len(items) * len(seed_list) * len(strengths), "seeds", seeds)
+        tasks += [(world, items, current, s, seed, options, robot, dt, time_limit)
+                  for seed in seed_list]  # fmt: skip
+    total = sum(len(t[1]) for t in tasks)
     rows = []
-    with tqdm(total=None, disable=not progress, desc=f"{current} sweep") as bar:
-        for s in strengths:
-            controllers = lineup(s) if callable(lineup) else lineup
-            items = _controllers(controllers)
-            bar.total = (bar.total or 0) + len(items) * len(seed_list)
-            bar.refresh()
-            rows += evaluate(world, items, current, s, seed_list, _bar=bar, **kwargs)
+    with tqdm(total=total, disable=not progress, desc=_desc or f"{current} sweep") as bar:
+        for part in run_tasks(_seed_rows, tasks, jobs, on_result=lambda r: bar.update(len(r))):
+            rows += part
     return rows
 
 

@@ -29,12 +29,19 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._checks import check_nonnegative
+from ..validation import check_point, check_real, check_seed
 from .robot import Robot
 
 DT = 0.05  # s, the control and physics step (20 Hz)
 TIME_LIMIT = 90.0  # s
 START_JITTER = 0.1  # cells: the start is drawn uniformly in a disc of this radius
+MAX_TIME_LIMIT = 3600.0  # s: an hour of simulated time, 72,000 steps of DT
+# The step: at most half a second (the drag's time constant m / c is 0.5 s for the default
+# robot: longer steps are unstable), at least a millisecond.
+DT_RANGE = (0.001, 0.5)
+# Steps per episode at most (time_limit / dt): about a minute of computing (pymunk and
+# the controller take some 40 microseconds a step).
+MAX_STEPS = 1_000_000
 
 METRICS = (
     "success",
@@ -97,17 +104,20 @@ def simulate(
         robot: the Robot (default ``Robot()``).
         seed: seeds the start jitter and the controller's tie-breaks (the
             current carries its own seed).
-        dt: s, the step; time_limit: s, the episode's length at most.
+        dt: s, the step, in :data:`DT_RANGE`; time_limit: s, the episode's length at
+            most, from ``dt`` to :data:`MAX_TIME_LIMIT` (and at most :data:`MAX_STEPS`
+            steps).
         start_jitter: cells, radius of the random start around ``start``.
-        start: (x, y) m, where the robot starts (default ``world.start``); its disc
-            must be free of obstacles.
+        start: (x, y) m, where the robot starts (default ``world.start``); the robot's
+            disc must be free of obstacles and inside the world wherever the jitter
+            puts it.
     """
     from .world import PhysicsWorld
 
     robot, dt, time_limit, start_jitter, start = _checked(
         world, current, robot, dt, time_limit, start_jitter, start
     )
-    start_rng, ctrl_rng = episode_rngs(seed)
+    start_rng, ctrl_rng = episode_rngs(check_seed("seed", seed, allow_none=True))
     # Uniform in a disc: radius sqrt(U) R, angle uniform.
     rad = start_jitter * world.cell_size * math.sqrt(start_rng.random())
     ang = 2 * math.pi * start_rng.random()
@@ -146,24 +156,27 @@ def _checked(world, current, robot, dt, time_limit, start_jitter, start):
     robot = Robot() if robot is None else robot
     if not isinstance(robot, Robot):
         raise TypeError(f"robot must be a Robot, got {type(robot).__name__}")
-    dt = check_nonnegative("dt", dt)
-    if dt == 0:
-        raise ValueError("dt must be > 0 seconds, got 0")
-    time_limit = check_nonnegative("time_limit", time_limit)
-    start_jitter = check_nonnegative("start_jitter", start_jitter)
-    if current.world is not world:
+    dt = check_real("dt", dt, *DT_RANGE, unit="s")
+    time_limit = check_real("time_limit", time_limit, dt, MAX_TIME_LIMIT, unit="s, at least dt")
+    steps = round(time_limit / dt)
+    if steps > MAX_STEPS:
+        raise ValueError(
+            f"time_limit {time_limit:g} s at dt {dt:g} s is {steps:,} steps; an episode takes "
+            f"at most {MAX_STEPS:,} (about a minute of computing): give a shorter time_limit "
+            "or a larger dt"
+        )
+    start_jitter = check_real("start_jitter", start_jitter, 0.0, unit="cells")
+    if getattr(current, "world", None) is not world:
         raise ValueError(
             "current must be made over the same world (make_current(name, world, ...))"
         )
-    if start is None:
-        return robot, dt, time_limit, start_jitter, world.start
-    try:
-        start = (float(start[0]), float(start[1]))
-    except (TypeError, ValueError, IndexError):
-        raise TypeError(f"start must be an (x, y) pair in metres, got {start!r}") from None
-    if not bool(world.is_free(*start, robot.radius)):
+    start = world.start if start is None else check_point("start", start)
+    reach = robot.radius + start_jitter * world.cell_size
+    if not bool(world.is_free(*start, reach)):
+        what = "the robot's disc" if start_jitter == 0 else "every start the jitter may draw"
         raise ValueError(
-            f"start {start} must leave the robot's disc (radius {robot.radius} m) free of "
+            f"start {start} with start_jitter {start_jitter:g} cells must leave {what} "
+            f"(radius {robot.radius:g} m + {start_jitter * world.cell_size:g} m) free of "
             "obstacles and inside the world"
         )
     return robot, dt, time_limit, start_jitter, start
@@ -204,7 +217,7 @@ def _run(phys, world, current, controller, robot, start, dt, n_steps) -> _Run:
         t = k * dt
         vx, vy = body.velocity
         fx, fy = robot.clip(*controller.thrust(x, y, vx, vy, t))
-        u, v = current.velocity(x, y, t)
+        u, v = current._velocity(x, y, t)  # checked: the time and the robot's position
         # m dv/dt = F + c (u - v)
         body.force = (fx + c_drag * (u - vx), fy + c_drag * (v - vy))
         space.step(dt)
