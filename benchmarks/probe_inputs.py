@@ -101,7 +101,11 @@ def probes():
     bad("train episodes=2**63", "episodes", lambda: train(grid, episodes=2**63))
     bad("train max_steps=2**63", "max_steps", lambda: train(grid, episodes=2, max_steps=2**63))
     bad("train max_steps=10**12", "max_steps", lambda: train(grid, episodes=2, max_steps=10**12))
-    bad("TrainConfig episodes=10**9", "episodes", lambda: mqteach.TrainConfig(episodes=10**9))
+    extreme(
+        "TrainConfig episodes=10**9 (allocates nothing)",
+        "episodes",
+        lambda: mqteach.TrainConfig(episodes=10**9),
+    )
     bad(
         "run_experiment runs=10**7",
         "runs",
@@ -132,8 +136,8 @@ def probes():
         "seeds",
         lambda: evaluate.evaluate(world, [still], "uniform", 0.1, seeds=10**9, progress=False),
     )
-    bad(
-        "evaluate jobs=-1",
+    extreme(
+        "evaluate jobs=-1 (every core)",
         "jobs",
         lambda: evaluate.evaluate(world, [still], "uniform", 0.1, seeds=1, progress=False, jobs=-1),
     )
@@ -146,7 +150,7 @@ def probes():
     )
     bad("Agent max_steps=2**63", "max_steps", lambda: mqteach.Agent(grid, max_steps=2**63))
     # indices
-    bad("render_text state=99", "state", lambda: grid.render_text(state=99))
+    bad("render_text state=S", "state", lambda: grid.render_text(state=S))
     bad("render_text state=-1", "state", lambda: grid.render_text(state=-1))
     bad("render_text state=1.0", "state", lambda: grid.render_text(state=1.0))
     bad("render_text state=True", "state", lambda: grid.render_text(state=True))
@@ -313,7 +317,7 @@ def probes():
     bad("Robot mass NaN", "mass", lambda: simulate.Robot(mass=NAN))
     bad(
         "simulate robot radius 100",
-        "robot",
+        "radius",
         lambda: simulate.simulate(
             world, water, still, robot=simulate.Robot(radius=100.0), time_limit=1.0
         ),

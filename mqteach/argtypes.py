@@ -23,7 +23,7 @@ import tempfile
 from pathlib import Path
 
 from .config import FIELDS
-from .validation import check_positive_int, check_real, describe_range
+from .validation import MAX_JOBS, check_jobs, check_positive_int, check_real, describe_range
 
 
 def _named(fn, name: str, allowed: str):
@@ -81,6 +81,22 @@ def real(low: float = -math.inf, high: float = math.inf, *, low_open=False, unit
 nonnegative_real = real(0.0)
 
 
+def _jobs(text: str) -> int:
+    try:
+        return check_jobs("jobs", int(text))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"must be an integer in [1, {MAX_JOBS}] or -1 (every core), got {text!r}"
+        ) from None
+
+
+jobs = _named(_jobs, "jobs", f"an integer in [1, {MAX_JOBS}] or -1 (every core)")
+JOBS_HELP = (
+    "worker processes for the independent, seeded runs (joblib), 1 to "
+    f"{MAX_JOBS} or -1 for every core; the results are the same for every N (default 1)"
+)
+
+
 def _integral(info) -> bool:
     """Whether the parameter takes integers (its default, else its control's range)."""
     probe = (info.default,) if info.default is not None else info.ui or ()
@@ -130,14 +146,17 @@ def _cannot_write_into(directory: Path) -> str | None:
     """Why no file can be created in ``directory``, or None. ``os.access`` answers for
     permissions only (always yes for root); creating and removing a temporary file also
     finds read-only file systems, /proc and /sys, quotas."""
+    from .outputs import signals_deferred
+
     if not os.access(directory, os.W_OK | os.X_OK):
         return f"the directory {str(directory)!r} is not writable"
-    try:
-        fd, name = tempfile.mkstemp(prefix=".mqteach-write-check-", dir=directory)
-    except OSError as exc:
-        return f"the directory {str(directory)!r} is not writable ({exc.strerror})"
-    os.close(fd)
-    os.unlink(name)
+    with signals_deferred():  # the probe file never outlives a Ctrl-C or SIGTERM
+        try:
+            fd, name = tempfile.mkstemp(prefix=".mqteach-write-check-", dir=directory)
+        except OSError as exc:
+            return f"the directory {str(directory)!r} is not writable ({exc.strerror})"
+        os.close(fd)
+        os.unlink(name)
     return None
 
 
@@ -199,6 +218,7 @@ def output_file(suffixes=()):
 __all__ = [
     "for_field",
     "integer",
+    "jobs",
     "nonnegative_real",
     "option",
     "output_dir",

@@ -11,7 +11,10 @@ so ``mqteach --help`` stays fast. A subcommand module provides
 * ``run(args) -> int``: the work, writing outputs atomically (:mod:`mqteach.outputs`).
 
 So every bad argument (and every unwritable output path) is refused before anything
-is computed. Exit status: :data:`EXIT_STATUS`. An error while running (a file that
+is computed. Exit status: :data:`EXIT_STATUS`. SIGTERM (``kill``, a batch system's
+time limit) is handled as Ctrl-C is: a :class:`Terminated` (a KeyboardInterrupt)
+raised where the command is, so the same cleanup runs (no temporary files are left,
+the previous outputs stay whole) and the command exits with status 143. An error while running (a file that
 cannot be written after all, a bug) is one line on stderr and status 1; ``mqteach
 --traceback COMMAND ...`` shows the traceback instead.
 """
@@ -19,7 +22,9 @@ cannot be written after all, a bug) is one line on stderr and status 1; ``mqteac
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 from importlib import import_module
 
 COMMANDS = {
@@ -37,12 +42,42 @@ COMMANDS = {
     ),
 }
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+EXIT_TERMINATED = 128 + signal.SIGTERM  # 143, as a shell reports a process SIGTERM ended
 EXIT_STATUS = """exit status:
   0    success
   1    failure while running (an output that could not be written, memory, a bug);
        the previous outputs are left as they were
   2    usage error: a missing or bad argument (nothing was computed or written)
-  130  interrupted (Ctrl-C); the previous outputs are left as they were"""
+  130  interrupted (Ctrl-C); the previous outputs are left as they were
+  143  terminated (SIGTERM); the previous outputs are left as they were"""
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised as Ctrl-C is, so that every cleanup Ctrl-C runs runs too."""
+
+
+def _on_sigterm(signum, frame):
+    # A second SIGTERM must not interrupt the cleanup the first one started.
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    raise Terminated("SIGTERM")
+
+
+class _sigterm_as_interrupt:
+    """While the command runs, SIGTERM raises :class:`Terminated` (main thread only:
+    elsewhere Python cannot set handlers); the previous handler is put back after,
+    unless a SIGTERM came: the process is ending, and a second SIGTERM must not kill
+    it while Python shuts down (status 143 rather than a death by signal)."""
+
+    def __enter__(self):
+        self.previous = None
+        if threading.current_thread() is threading.main_thread():
+            self.previous = signal.signal(signal.SIGTERM, _on_sigterm)
+        return self
+
+    def __exit__(self, *exc):
+        if self.previous is not None and signal.getsignal(signal.SIGTERM) is _on_sigterm:
+            signal.signal(signal.SIGTERM, self.previous)
+        return False
 
 
 class _Parser(argparse.ArgumentParser):
@@ -102,6 +137,11 @@ def parse(argv):
 def main(argv=None) -> int:
     """Run the command; return its exit status (:data:`EXIT_STATUS`). Raises only with
     ``--traceback`` (an error while running, re-raised)."""
+    with _sigterm_as_interrupt():
+        return _main(argv)
+
+
+def _main(argv) -> int:
     argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
     show_traceback = "--traceback" in argv[:1]
     name = next((a for a in argv if a in COMMANDS), None)
@@ -113,6 +153,9 @@ def main(argv=None) -> int:
             return exc.code or EXIT_OK
         print(exc.code, file=sys.stderr)
         return EXIT_FAILURE
+    except Terminated:
+        print("\nmqteach: terminated (SIGTERM)", file=sys.stderr)
+        return EXIT_TERMINATED
     except KeyboardInterrupt:
         print("\nmqteach: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED

@@ -305,22 +305,25 @@ def _train_all(mdp, configs, record_visits: bool, progress: bool):
 
 def _train_parallel(mdp, configs, record_visits: bool, progress: bool, jobs: int):
     """:func:`_train_all` through joblib (:func:`mqteach.parallel.run_tasks`): the runs
-    come back in order; Ctrl-C keeps those finished before it (``(results, True)``)."""
+    come back in order; Ctrl-C keeps those finished before it (``(results, True)``),
+    noticed when the next run comes back (or at once by a worker's run it reaches)."""
     from tqdm.auto import tqdm
 
+    from .learner import _sigint_flag
     from .parallel import run_tasks
 
     results: dict[str, list[TrainResult]] = {}
     tasks = [(mdp, cfg, record_visits) for _, cfg in configs]
-    with tqdm(total=len(configs), desc="MQ-Learning runs", disable=not progress) as bar:
+    with (
+        tqdm(total=len(configs), desc="MQ-Learning runs", disable=not progress) as bar,
+        _sigint_flag() as hit,
+    ):
         done = run_tasks(_train_one, tasks, jobs, on_result=lambda _: bar.update())
-        try:
-            for (strat, _), r in zip(configs, done):
-                if r.interrupted:  # Ctrl-C reached a worker too
-                    return results, True
-                results.setdefault(strat.name, []).append(r)
-        except KeyboardInterrupt:
-            return results, True
+        for (strat, _), r in zip(configs, done):
+            if hit["hit"] or r.interrupted:  # Ctrl-C here, or in the worker's run
+                done.close()  # the runs not started are not started
+                return results, True
+            results.setdefault(strat.name, []).append(r)
     return results, False
 
 

@@ -15,6 +15,12 @@ and old files (a ``claims.json`` naming the old seed beside new figures).
 * :func:`atomic_file`: one file, replaced with ``os.replace`` (atomic on POSIX and
   Windows). The temporary keeps the destination's suffix, so writers that choose
   the format by suffix (matplotlib) write the right one.
+
+Ctrl-C and SIGTERM (which the ``mqteach`` command turns into the same
+KeyboardInterrupt, :mod:`mqteach.cli`) never leave a temporary behind: creating a
+temporary, swapping it in and removing it run with both signals held
+(:func:`signals_deferred`), and the removal is in a ``finally`` entered before
+the temporary exists.
 """
 
 from __future__ import annotations
@@ -22,8 +28,33 @@ from __future__ import annotations
 import contextlib
 import os
 import shutil
+import signal
 import tempfile
+import threading
 from pathlib import Path
+
+DEFERRED = (signal.SIGINT, signal.SIGTERM)
+
+
+@contextlib.contextmanager
+def signals_deferred():
+    """Run the block with Ctrl-C and SIGTERM held: one arriving meanwhile is
+    delivered when the block ends (so a few file operations that must not be torn
+    apart, like creating a temporary and noting its name, finish first). Outside the
+    main thread Python cannot change handlers, and signals run in the main thread
+    anyway: the block just runs."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught: list[int] = []
+    previous = {s: signal.signal(s, lambda signum, frame: caught.append(signum)) for s in DEFERRED}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler if handler is not None else signal.SIG_DFL)
+        for s in dict.fromkeys(caught):
+            signal.raise_signal(s)  # delivered now, to the handler in force
 
 
 @contextlib.contextmanager
@@ -33,47 +64,64 @@ def atomic_dir(path, owned=()):
     so that a swap never deletes a file this command did not write)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.tmp-", dir=path.parent))
-    os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp's 0o700 is for the temporary only
+    tmp = None
     try:
+        with signals_deferred():  # the temporary exists only once its name is known
+            tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.tmp-", dir=path.parent))
+        os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp's 0o700 is for the temporary only
         yield tmp
-        if path.is_dir():
-            foreign = sorted(p.name for p in path.iterdir() if p.name not in set(owned))
-            if foreign:
-                raise FileExistsError(
-                    f"{str(path)!r} now holds files this command did not write "
-                    f"({', '.join(foreign[:3])}); the new results are not moved there"
-                )
-            old = Path(tempfile.mkdtemp(prefix=f".{path.name}.old-", dir=path.parent))
-            os.rename(path, old / path.name)
-            try:
-                os.rename(tmp, path)
-            except OSError:
-                os.rename(old / path.name, path)  # put the previous results back
-                raise
-            finally:
-                if path.exists():
-                    shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.rename(tmp, path)
+        with signals_deferred():  # never a destination half swapped
+            _move_into_place(tmp, path, owned)
     finally:
-        if tmp.exists():
-            shutil.rmtree(tmp, ignore_errors=True)
+        if tmp is not None:
+            with signals_deferred():
+                shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _move_into_place(tmp: Path, path: Path, owned) -> None:
+    """:func:`atomic_dir`'s last step: ``tmp`` becomes ``path`` (swapped with the
+    previous results, which are then deleted)."""
+    if path.is_dir():
+        foreign = sorted(p.name for p in path.iterdir() if p.name not in set(owned))
+        if foreign:
+            raise FileExistsError(
+                f"{str(path)!r} now holds files this command did not write "
+                f"({', '.join(foreign[:3])}); the new results are not moved there"
+            )
+        old = Path(tempfile.mkdtemp(prefix=f".{path.name}.old-", dir=path.parent))
+        os.rename(path, old / path.name)
+        try:
+            os.rename(tmp, path)
+        except OSError:
+            os.rename(old / path.name, path)  # put the previous results back
+            raise
+        finally:
+            if path.exists():
+                shutil.rmtree(old, ignore_errors=True)
+    else:
+        os.rename(tmp, path)
 
 
 @contextlib.contextmanager
 def atomic_file(path):
     """``with atomic_file(p) as tmp:`` write the file ``tmp``; it then replaces ``p``."""
     path = Path(path)
-    fd, name = tempfile.mkstemp(prefix=f".{path.stem}.tmp-", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
-    tmp = Path(name)
-    os.chmod(tmp, 0o666 & ~_umask())  # mkstemp's 0o600 is for the temporary only
+    tmp = None
     try:
+        with signals_deferred():
+            fd, name = tempfile.mkstemp(
+                prefix=f".{path.stem}.tmp-", suffix=path.suffix, dir=path.parent
+            )
+            os.close(fd)
+            tmp = Path(name)
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp's 0o600 is for the temporary only
         yield tmp
-        os.replace(tmp, path)
+        with signals_deferred():
+            os.replace(tmp, path)
     finally:
-        tmp.unlink(missing_ok=True)
+        if tmp is not None:
+            with signals_deferred():
+                tmp.unlink(missing_ok=True)
 
 
 def _umask() -> int:
@@ -82,4 +130,4 @@ def _umask() -> int:
     return mask
 
 
-__all__ = ["atomic_dir", "atomic_file"]
+__all__ = ["atomic_dir", "atomic_file", "signals_deferred"]

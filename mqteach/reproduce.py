@@ -71,6 +71,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--alpha", **argtypes.option(FIELDS["alpha"], "learning rate"))
     parser.add_argument("--gamma", **argtypes.option(FIELDS["gamma"], "discount factor"))
     parser.add_argument("--seed", **argtypes.option(FIELDS["seed"], "root seed of the runs"))
+    parser.add_argument(
+        "--jobs", type=argtypes.jobs, default=1, metavar="N", help=argtypes.JOBS_HELP
+    )
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
 
@@ -97,7 +100,7 @@ def run(args) -> int:
         warnings.simplefilter("ignore", InterruptedRunsWarning)  # said below, as one line
         ex = run_experiment(
             grid, runs=args.runs, episodes=args.episodes, alpha=args.alpha, gamma=args.gamma,
-            seed=args.seed, progress=not args.no_progress,
+            seed=args.seed, progress=not args.no_progress, jobs=getattr(args, "jobs", 1),
         )  # fmt: skip
     if ex.interrupted:  # Ctrl-C: the claims need every run; the old outputs stay
         done = ", ".join(f"{k} {len(v)}/{args.runs}" for k, v in ex.results.items())

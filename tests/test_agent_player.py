@@ -302,7 +302,7 @@ def test_play_without_an_event_loop_says_so(small):
         ({"strategy": "sometimes"}, ValueError, "strategy"),
         ({"weights": (1.0,)}, ValueError, "weights"),
         ({"seed": -1}, ValueError, "seed"),
-        ({"seed": np.random.default_rng(0)}, ValueError, "seed"),
+        ({"seed": np.random.default_rng(0)}, TypeError, "seed must be an integer >= 0"),
         ({"episodes": 0}, ValueError, "episodes"),
         ({"speed": 0}, ValueError, "speed"),
         ({"speed": "fast"}, TypeError, "speed"),

@@ -179,7 +179,11 @@ def test_compact_repr():
 MODEL_CASES = [
     ({"model": "map"}, TypeError, "model must be a GridWorld or an MOMDP"),
     ({"model": 3}, TypeError, "model must be a GridWorld or an MOMDP"),
-    ({"max_episode_steps": 0}, ValueError, "max_episode_steps must be an integer >= 1"),
+    (
+        {"max_episode_steps": 0},
+        ValueError,
+        r"max_episode_steps must be an integer in \[1, 1,000,000,000\]",
+    ),
     ({"max_episode_steps": -1}, ValueError, "max_episode_steps"),
     ({"max_episode_steps": True}, TypeError, "max_episode_steps"),
     ({"max_episode_steps": 1.5}, TypeError, "max_episode_steps"),

@@ -103,6 +103,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="also save a side-by-side GIF of the first and last controllers at the "
         "largest strength, seed 0",
     )
+    parser.add_argument(
+        "--jobs", type=argtypes.jobs, default=1, metavar="N", help=argtypes.JOBS_HELP
+    )
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
 
@@ -150,6 +153,7 @@ def run(args) -> int:
         seeds=args.seeds,
         progress=not args.no_progress,
         time_limit=args.time_limit,
+        jobs=getattr(args, "jobs", 1),
     )
     print(
         f"drift world: {args.current} current, map wei_ni_2019, {args.seeds} seeds, "

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 from importlib import import_module
 
-from .._checks import _show, check_weights
+from .._checks import _show, check_flag, check_positive_int, check_real, check_seed, check_weights
 from ..config import DEFAULT_EPISODES, DEFAULT_WEIGHTS
 from .controllers import LearnedPolicy, PlanFollower, ReplanningAStar
 from .currents import make_current
@@ -110,6 +110,15 @@ class Lineup:
                 f"include must list controllers among {list(allowed)}, got {_show(include)}"
             )
         make_current(current, world, 0.0)  # validate the name now
+        skip_unavailable = check_flag("skip_unavailable", skip_unavailable)
+        from ..learner import check_run_memory
+
+        episodes = check_positive_int("episodes", episodes)
+        check_run_memory(episodes)
+        seed = check_seed("seed", seed)
+        replan_every = check_real("replan_every", replan_every, 0.0, low_open=True, unit="s")
+        if ompl_iterations is not None:
+            ompl_iterations = check_positive_int("ompl_iterations", ompl_iterations)
         self.left_out: dict[str, str] = {}
         if skip_unavailable:
             for label in include:
@@ -123,18 +132,20 @@ class Lineup:
         self.weights = tuple(check_weights(weights, 2))
         self.episodes, self.seed = episodes, seed
         if training_seeds is not None:
-            try:
-                training_seeds = tuple(int(t) for t in training_seeds)
-            except (TypeError, ValueError):
+            if isinstance(training_seeds, str | bytes) or not hasattr(training_seeds, "__iter__"):
                 raise TypeError(
-                    f"training_seeds must be None or a list of ints, got {_show(training_seeds)}"
-                ) from None
+                    "training_seeds must be None or a list of seeds (ints >= 0), "
+                    f"got {_show(training_seeds)}"
+                )
+            training_seeds = tuple(check_seed("training_seeds", t) for t in training_seeds)
             if not training_seeds or len(set(training_seeds)) != len(training_seeds):
                 raise ValueError(
                     f"training_seeds must be distinct and at least one, got {training_seeds}"
                 )
         self.training_seeds = training_seeds
         self.robot = Robot() if robot is None else robot
+        if not isinstance(self.robot, Robot):
+            raise TypeError(f"robot must be a Robot or None, got {_show(robot)}")
         self.replan_every = replan_every
         self.ompl_planner, self.ompl_iterations = ompl_planner, ompl_iterations
         self.plans: dict = {}

@@ -6,7 +6,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from .._checks import _show
+from .._checks import _show, check_finite_array
 from ..rewards import OBJECTIVES
 from ._axes import _figure_and_axes
 from .colors import STRATEGY_COLORS, WRONG_COLOR, color_of
@@ -49,7 +49,7 @@ def plot_pareto_front(
     (2,) value vectors to show beside the front (e.g. a learned policy's value
     from :func:`mqteach.policy_evaluation`), coloured by :func:`color_of`.
     """
-    values = np.asarray(getattr(front, "values", front), dtype=float)
+    values = check_finite_array("front.values", getattr(front, "values", front))
     if values.ndim != 2 or values.shape[1] != 2 or len(values) == 0:
         raise ValueError(
             f"plot_pareto_front draws two objectives: front.values must be (n, 2) with n >= 1, "

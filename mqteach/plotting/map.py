@@ -7,6 +7,7 @@ import numpy as np
 
 from ..gridworld import GridWorld
 from ..rewards import OBJECTIVES
+from ..validation import check_finite_array, check_flag
 from ._axes import _check_grid, _figure_and_axes, _frame, _register_inline_display
 from .colors import GOAL_COLOR, START_COLOR
 
@@ -31,6 +32,7 @@ def plot_map(grid: GridWorld, ax=None, drift: bool = True, labels: bool = True):
     """The map: obstacles (black), unsafe cells shaded by danger level (blues),
     the current as arrows scaled by its probability, start S and goal G."""
     grid = _check_grid(grid)
+    drift, labels = check_flag("drift", drift), check_flag("labels", labels)
     fig, ax = _figure_and_axes(ax)
     H, W = grid.shape
     ax.imshow(map_rgba(grid), extent=(0, W, H, 0), interpolation="nearest", gid="map", zorder=0)
@@ -91,7 +93,8 @@ def _cell_square(cell, **kwargs):
 
 
 def values_image(grid: GridWorld, values) -> np.ndarray:
-    """(H, W) the per-state ``values`` laid out on the grid, NaN on obstacles."""
+    """(H, W) the per-state ``values`` laid out on the grid, NaN on obstacles (a NaN
+    value draws like an obstacle: the players use it for cells not learned yet)."""
     grid = _check_grid(grid)
     v = np.asarray(values, dtype=float)
     if v.shape != (grid.n_states,):
@@ -105,10 +108,11 @@ def plot_values(grid: GridWorld, values, ax=None, label: str = "value", cmap: st
     """A heatmap of per-state ``values`` (S,) with a colour bar; obstacles grey.
 
     ``values`` of shape (S, m) draws one panel per objective (``ax`` then must be
-    None or a sequence of m Axes), labelled with :data:`mqteach.OBJECTIVES`.
+    None or a sequence of m Axes), labelled with :data:`mqteach.OBJECTIVES`. Values
+    must be finite (a NaN would draw as an obstacle).
     """
     grid = _check_grid(grid)
-    v = np.asarray(values, dtype=float)
+    v = check_finite_array("values", values)
     if v.ndim == 2 and v.shape[0] == grid.n_states:
         m = v.shape[1]
         if ax is None:

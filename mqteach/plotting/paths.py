@@ -6,7 +6,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from .._checks import _show
+from .._checks import _show, check_finite_array, check_real
 from ..gridworld import GridWorld
 from ._axes import _check_grid, _figure_and_axes, _has_map
 from .colors import colors_for
@@ -19,8 +19,10 @@ def path_xy(grid: GridWorld, path, cell_size: float = 1.0) -> np.ndarray:
     ``path`` may be: (n,) state indices (ints); (n, 2) cells (row, col) (ints);
     (n, 2) metric (x, y) points (floats, in ContinuousWorld coordinates with
     ``cell_size`` metres per cell); or a plan with ``waypoints`` (metric) or
-    ``cells`` (the baselines' Plan).
+    ``cells`` (the baselines' Plan). Cells and points must lie on the map; ``cell_size``
+    is a finite number > 0.
     """
+    cell_size = check_real("cell_size", cell_size, 0.0, low_open=True, unit="metres per cell")
     if hasattr(path, "waypoints") or hasattr(path, "cells"):
         waypoints = getattr(path, "waypoints", None)
         if waypoints is not None and len(waypoints):
@@ -41,10 +43,25 @@ def path_xy(grid: GridWorld, path, cell_size: float = 1.0) -> np.ndarray:
         cells = grid.cells[arr]
         return np.column_stack([cells[:, 1] + 0.5, cells[:, 0] + 0.5]).astype(float)
     if arr.ndim == 2 and arr.shape[1] == 2:
+        H, W = grid.shape
         if np.issubdtype(arr.dtype, np.integer):
+            outside = (arr[:, 0] < 0) | (arr[:, 0] >= H) | (arr[:, 1] < 0) | (arr[:, 1] >= W)
+            if outside.any():
+                raise ValueError(
+                    f"path cells (row, col) must lie on the {H} x {W} grid, got "
+                    f"{_show(arr[outside].tolist())}"
+                )
             return np.column_stack([arr[:, 1] + 0.5, arr[:, 0] + 0.5]).astype(float)
         if np.issubdtype(arr.dtype, np.floating):
-            return arr.astype(float) / float(cell_size)
+            xy = check_finite_array("path", arr) / cell_size
+            outside = (xy[:, 0] < 0) | (xy[:, 0] > W) | (xy[:, 1] < 0) | (xy[:, 1] > H)
+            if outside.any():
+                raise ValueError(
+                    f"path points (x, y) must lie on the map, [0, {W * cell_size:g}] x "
+                    f"[0, {H * cell_size:g}] m at cell_size {cell_size:g}, got "
+                    f"{_show(arr[outside].tolist())}"
+                )
+            return xy
     raise ValueError(
         "a path must be (n,) states, (n, 2) integer cells (row, col) or (n, 2) float metric "
         f"points (x, y); got shape {arr.shape} dtype {arr.dtype}"
@@ -64,6 +81,7 @@ def plot_paths(grid: GridWorld, paths: Mapping, ax=None, cell_size: float = 1.0)
     (``solved`` False) or an empty path is listed in the legend as "no path".
     """
     grid = _check_grid(grid)
+    cell_size = check_real("cell_size", cell_size, 0.0, low_open=True, unit="metres per cell")
     if not isinstance(paths, Mapping):
         raise TypeError(f"paths must be a dict mapping labels to paths, got {type(paths).__name__}")
     fig, ax = _figure_and_axes(ax)
@@ -73,7 +91,11 @@ def plot_paths(grid: GridWorld, paths: Mapping, ax=None, cell_size: float = 1.0)
     colors = colors_for(paths)
     for i, (label, path) in enumerate(paths.items()):
         color = colors[label]
-        xy = path_xy(grid, path, cell_size) if getattr(path, "solved", True) else np.empty((0, 2))
+        try:
+            solved = getattr(path, "solved", True)
+            xy = path_xy(grid, path, cell_size) if solved else np.empty((0, 2))
+        except (TypeError, ValueError) as exc:
+            raise type(exc)(f"paths[{label!r}]: {exc}") from None
         if len(xy) == 0:
             reason = getattr(path, "reason", "")
             ax.plot([], [], color=color, linestyle=":", label=f"{label}: no path {reason}".strip())

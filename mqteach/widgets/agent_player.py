@@ -74,15 +74,12 @@ class AgentPlayer(LiveWidget):
     ):
         import ipywidgets as widgets
 
-        from ..validation import short_repr
+        from ..validation import check_seed
 
         self.grid, self.mdp = _model(model)
-        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-            raise ValueError(
-                f"seed must be an integer >= 0 (reset replays the run), got {short_repr(seed)}"
-            )
+        seed = check_seed("seed", seed)  # an integer: reset replays the run
         self._settings = dict(
-            weights=weights, strategy=strategy, alpha=alpha, gamma=gamma, seed=int(seed),
+            weights=weights, strategy=strategy, alpha=alpha, gamma=gamma, seed=seed,
             episodes=episodes,
         )  # fmt: skip
         if max_steps is not None:

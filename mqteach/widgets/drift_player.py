@@ -54,7 +54,7 @@ class DriftSideBySide(LiveWidget):
 
         from ..driftworld.currents import CURRENTS
         from ..driftworld.lineup import LEARNED, STATIC
-        from ..validation import check_positive_int, short_repr
+        from ..validation import check_positive_int, check_seed, short_repr
 
         if current not in CURRENTS:
             raise ValueError(f"current must be one of {CURRENTS}, got {short_repr(current)}")
@@ -64,7 +64,8 @@ class DriftSideBySide(LiveWidget):
             raise ValueError(
                 f"controllers must be labels among {allowed}, got {short_repr(controllers)}"
             )
-        self.current, self.controllers, self.seed = current, controllers, seed
+        self.current, self.controllers = current, controllers
+        self.seed = check_seed("seed", seed)
         self.episodes = check_positive_int("episodes", episodes)
         self.max_frames = check_positive_int("max_frames", max_frames, minimum=2)
         self.dpi = check_positive_int("dpi", dpi)

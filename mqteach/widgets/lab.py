@@ -17,7 +17,7 @@ import numbers
 
 import numpy as np
 
-from .._checks import _show
+from .._checks import _show, check_positive_int
 from ..claims import evaluate_claims
 from ..config import (
     DEFAULT_EPISODES,
@@ -52,6 +52,7 @@ SOURCES = {
     "episodes": FIELDS["episodes"],
     "runs": RUNS,
 }
+SEED_MAX = 2**31 - 1  # the seed box's largest value (an ipywidgets BoundedIntText)
 
 
 def _slider(info) -> tuple[str, dict]:
@@ -159,8 +160,7 @@ class ExplorationLab(LabDrawing, LiveWidget):
         if strategy not in LAB_STRATEGIES:
             raise ValueError(f"strategy must be one of {LAB_STRATEGIES}, got {strategy!r}")
         episodes, runs = _check_control("episodes", episodes), _check_control("runs", runs)
-        if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
-            raise ValueError(f"seed must be an integer >= 0, got {_show(seed)}")
+        seed = check_positive_int("seed", seed, 0, SEED_MAX, why="the range of the seed box")
         self.grid = grid = grid_or_default(grid)
         self.mdp = as_mdp(grid)
         self.weights = normalise_weights(weights, self.mdp.n_objectives)
@@ -179,7 +179,7 @@ class ExplorationLab(LabDrawing, LiveWidget):
             setattr(self, name, slider)
         self.episodes.value, self.runs.value = episodes, runs
         self.seed = widgets.BoundedIntText(
-            value=int(seed), min=FIELDS["seed"].low, max=2**31 - 1, description="seed", style=style
+            value=seed, min=FIELDS["seed"].low, max=SEED_MAX, description="seed", style=style
         )
         self.retrain_button = widgets.Button(description="retrain", icon="refresh")
         self._make_readouts()
