@@ -5,12 +5,21 @@ replanning A*, softmax) under 10 s. Reference measured in the same run: bare
 pymunk steps of the same space (the robot and the map's walls, no controller, no
 current), scaled to the number of steps the evaluation took, i.e. the physics
 floor of the same work. Setup (plans, training) is timed apart.
+
+Then the same evaluation with ``jobs=2`` (joblib worker processes, issue 21): its
+speed-up over ``jobs=1``, with the rows checked equal (the episodes' seeds are their
+own, so the workers change nothing but the time). The workers' start-up (processes,
+imports, the compiled loop loaded from numba's cache) is paid once per call and
+counted in.
 Run: ``python -m benchmarks.driftworld``.
 """
 
 from __future__ import annotations
 
+import os
 import time
+
+import numpy as np
 
 from benchmarks._timing import best_of, row
 from mqteach import maps
@@ -65,6 +74,17 @@ def main():
     print(
         f"  the bare pymunk step rate: {bare:,.0f} steps/s; the evaluation's overhead over it: "
         f"{elapsed / (steps / bare):.1f}x"
+    )
+    t0 = time.perf_counter()
+    rows2 = evaluate(
+        world, controllers, "double-gyre", STRENGTH, seeds=SEEDS, progress=False, jobs=2
+    )
+    elapsed2 = time.perf_counter() - t0
+    np.testing.assert_equal([list(r.values()) for r in rows2], [list(r.values()) for r in rows])
+    print(row("the same with jobs=2 (rows equal to jobs=1)", elapsed2, "s"))
+    print(
+        f"  speed-up of 2 jobs over 1: {elapsed / elapsed2:.2f}x "
+        f"(load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)"
     )
     print(
         format_table(
