@@ -95,6 +95,11 @@ PROBES = [
     (["drift", "--figure", "{dir}/fig.jpg"], 2, "must end in one of .png, .pdf, .svg"),
     (["drift", "--gif", "{dir}/a.png"], 2, "must end in one of .gif"),
     (["drift", "--csv", "{dir}/a.csv", "--figure", "{dir}/a.csv"], 2, "must end in"),
+    (["reproduce", "--jobs", "0"], 2, "--jobs: must be an integer in [1, 1024] or -1 (every core)"),
+    (["reproduce", "--jobs", "-2"], 2, "--jobs: must be an integer in [1, 1024]"),
+    (["drift", "--jobs", "two"], 2, "--jobs: must be an integer in [1, 1024] or -1 (every core), got 'two'"),
+    (["drift", "--jobs", "1.5"], 2, "--jobs: must be an integer"),
+    (["drift", "--jobs", "5000"], 2, "--jobs: must be an integer in [1, 1024]"),
     (["--help"], 0, ""),
     (["reproduce", "--help"], 0, ""),
     (["drift", "--help"], 0, ""),
@@ -438,3 +443,28 @@ def test_atomic_dir_swaps_and_restores(tmp_path, monkeypatch):
         with outputs.atomic_dir(out, ["x.txt"]) as tmp:
             (tmp / "x.txt").write_text("4")
     assert (out / "x.txt").read_text() == "2" and os.listdir(out.parent) == ["out"]
+
+
+def test_drift_jobs_gives_the_same_rows(tmp_path):
+    args = ["drift", "--current", "uniform", "--controllers", "A*", "--seeds", "3",
+            "--time-limit", "5", "--no-progress"]  # fmt: skip
+    outputs = []
+    for jobs in ("1", "2"):
+        csv_path = tmp_path / f"rows{jobs}.csv"
+        status, out, err = run_main([*args, "--jobs", jobs, "--csv", str(csv_path)])
+        assert status == 0, err
+        outputs.append((out, csv_path.read_bytes()))
+    assert outputs[0] == outputs[1]  # the table and every row, byte for byte
+    assert outputs[0][1].count(b"\n") == 1 + 3
+
+
+@pytest.mark.slow
+def test_reproduce_jobs_gives_the_same_claims(tmp_path):
+    claims = []
+    for jobs in ("1", "2"):
+        status, _, err = run_main(
+            ["reproduce", "--out", str(tmp_path / jobs), *TINY, "--jobs", jobs]
+        )
+        assert status == 0, err
+        claims.append(json.loads((tmp_path / jobs / "claims.json").read_text()))
+    assert claims[0] == claims[1] and claims[0]["episodes"] == 3
