@@ -6,6 +6,11 @@ is an ``int`` to Python, never a count or a probability here), range errors are
 ValueErrors. Each check returns the value converted to a plain Python or numpy type,
 so a caller writes ``x = check_...("x", x)`` and uses ``x`` from then on.
 
+Sizes are checked against what the machine allows before anything is allocated:
+:func:`check_memory` refuses a map, a number of episodes or of runs whose estimated
+memory exceeds :func:`memory_budget`, and says the estimate. Options a function does
+not read are refused by name (:func:`check_options`), never ignored.
+
 This module is public (like scikit-learn's ``utils.validation``): packages built on
 mqteach use these checks to give the same messages.
 """

@@ -18,7 +18,8 @@ import numpy as np
 
 from ..validation import check_flag, check_jobs, check_memory, short_repr
 from .currents import check_strength, make_current
-from .simulate import DT, METRICS, TIME_LIMIT, simulate
+from .robot import Robot
+from .simulate import DT, METRICS, START_JITTER, TIME_LIMIT, _checked, simulate
 
 KEYS = ("current", "strength", "controller", "seed")
 # The columns of summarise(): the episode count, the success rate, then the mean of
@@ -169,7 +170,6 @@ def sweep(
     from tqdm.auto import tqdm
 
     from ..parallel import run_tasks
-    from .simulate import Robot, _checked
 
     strengths = _strengths(strengths)
     seed_list = _seeds(seeds)
@@ -185,7 +185,7 @@ def sweep(
     tasks = []
     for s in strengths:
         water = make_current(current, world, s, seed=0, **options)  # checked before any run
-        _checked(world, water, robot, dt, time_limit, 0.0, None)
+        _checked(world, water, robot, dt, time_limit, START_JITTER, None)
         items = _controllers(lineup(s) if callable(lineup) else lineup)
         _check_rows(len(items) * len(seed_list) * len(strengths), "seeds", seeds)
         tasks += [(world, items, current, s, seed, options, robot, dt, time_limit)
