@@ -1,6 +1,7 @@
 """mqteach.validation: the public checks, their messages, and the old private name."""
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -57,13 +58,80 @@ CASES = [
     (check_weights, ([-1, 2], 2), ValueError, "weights must be >= 0"),
     (check_weights, ([0, 0], 2), ValueError, "weights must not all be zero"),
     (check_weights, ([math.nan, 1], 2), ValueError, "weights must be finite"),
+    (check_positive_int, ("n", 11, 1, 10, "why"), ValueError, r"in \[1, 10\] \(why\), got 11"),
+    (check_positive_int, ("n", 0, 1, 10, "why"), ValueError, r"in \[1, 10\], got 0"),
+    (check_seed, ("seed", 1.0), TypeError, "seed must be an integer >= 0, got 1.0"),
+    (check_seed, ("seed", None, True), None, None),
+    (check_seed, ("seed", "a", True), TypeError, "seed must be an integer >= 0 or None, got 'a'"),
+    (
+        validation.check_jobs,
+        ("jobs", 0),
+        ValueError,
+        r"jobs must be an integer in \[1, 1024\] or -1",
+    ),
+    (validation.check_jobs, ("jobs", 1025), ValueError, "got 1025"),
+    (validation.check_jobs, ("jobs", "2"), TypeError, "got '2'"),
+    (validation.check_jobs, ("jobs", np.True_), TypeError, "jobs must be an integer"),
+    (validation.check_point, ("centre", (1, math.nan)), ValueError, r"centre must be an \(x, y\)"),
+    (validation.check_point, ("centre", (1, 2, 3)), TypeError, "got \\(1, 2, 3\\)"),
+    (validation.check_point, ("centre", "ab"), TypeError, "got 'ab'"),
+    (
+        validation.check_point,
+        ("p", (5, 1), (0, 0, 4, 4)),
+        ValueError,
+        r"inside \[0, 4\] x \[0, 4\]",
+    ),
+    (validation.check_options, ("options", {"start": 3}), ValueError, "options holds 'start'"),
+    (validation.check_options, ("options", [1]), TypeError, "options must be a dict or None"),
+    (
+        validation.check_options,
+        ("o", {"a": 1, "b": 2}, ("a",)),
+        ValueError,
+        "holds 'b'.*reads only 'a'",
+    ),
+    (validation.check_finite_array, ("v", [1, math.inf]), ValueError, "got 1 NaN or infinite of 2"),
+    (validation.check_finite_array, ("v", ["a"]), TypeError, "v must hold numbers"),
+    (validation.check_finite_array, ("v", [True]), TypeError, "v must hold numbers"),
+    (validation.check_finite_array, ("v", [1, 2], (3,)), ValueError, r"shape \(3,\), got \(2,\)"),
 ]
 
 
 @pytest.mark.parametrize(("check", "args", "error", "match"), CASES, ids=case_id)
 def test_bad_values(check, args, error, match):
+    if error is None:  # a good value among the bad, for contrast
+        check(*args)
+        return
     with pytest.raises(error, match=match):
         check(*args)
+
+
+def test_memory_is_checked_against_the_budget(monkeypatch):
+    monkeypatch.setattr(validation, "memory_budget", lambda: 2_000_000_000)
+    validation.check_memory("episodes", 10, 2_000_000_000, "40 bytes each")  # at the budget
+    with pytest.raises(ValueError) as info:
+        validation.check_memory("episodes", 10**9, 4.0e10, "40 bytes per episode")
+    assert str(info.value) == (
+        "episodes=1000000000 would need about 40.0 GB of memory (40 bytes per episode); "
+        "this machine allows 2.0 GB (half its memory): give a smaller episodes"
+    )
+    assert (
+        validation.format_bytes(999) == "999 bytes" and validation.format_bytes(1.5e12) == "1.5 TB"
+    )
+
+
+def test_the_memory_budget_is_half_the_machine():
+    total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    assert validation.memory_budget() == total // 2 > 2**28
+
+
+def test_accepted_values_of_the_new_checks():
+    assert (
+        validation.check_jobs("jobs", -1) == -1 and validation.check_jobs("jobs", np.int8(3)) == 3
+    )
+    assert validation.check_point("p", np.array([1, 2.5])) == (1.0, 2.5)
+    assert validation.check_options("options", None) == {}
+    assert validation.check_options("o", {"a": 1}, ("a", "b")) == {"a": 1}
+    np.testing.assert_array_equal(validation.check_finite_array("v", [1, -1e308]), [1.0, -1e308])
 
 
 def test_open_interval():
