@@ -23,7 +23,7 @@ import numpy as np
 from .selection import greedy_action
 from .sof import normalise_weights, sof, sof_of
 from .splitmix import key_from, wrapping
-from .validation import check_probability, short_repr
+from .validation import check_flag, check_probability, short_repr
 
 
 def target(r, q_next_star, gamma, terminal):
@@ -55,6 +55,7 @@ def update_table(Q, V, w, s, a, reward, s2, terminal, alpha, gamma, key):
 # --------------------------------------------------------------- for notebooks
 def td_target(reward, q_next_star, gamma: float, terminal: bool = False) -> np.ndarray:
     """``y = r + gamma Q(s', a*)``, or ``r`` when ``s'`` is terminal: shape (m,)."""
+    terminal = check_flag("terminal", terminal)
     reward = np.array(reward, dtype=float)
     return np.asarray(target(reward, np.asarray(q_next_star, dtype=float), gamma, terminal))
 
@@ -94,6 +95,7 @@ def td_update(
     """
     alpha = check_alpha(alpha)
     gamma = check_probability("gamma", gamma)
+    terminal = check_flag("terminal", terminal)
     q_sa, reward, q_next = (
         _finite("q_sa", q_sa),
         _finite("reward", reward),
