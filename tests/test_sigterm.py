@@ -58,6 +58,39 @@ class Command:
         return status
 
 
+def descendants(pid: int) -> set[int]:
+    """The processes started by ``pid`` and theirs (Linux /proc)."""
+    found, todo = set(), [pid]
+    while todo:
+        p = todo.pop()
+        for task in Path(f"/proc/{p}/task").glob("*"):
+            try:
+                kids = {int(k) for k in (task / "children").read_text().split()}
+            except OSError:
+                continue
+            todo += list(kids - found)
+            found |= kids
+    return found
+
+
+def gone(pids, timeout=20.0) -> bool:
+    """Whether every process of ``pids`` has ended (zombies count as ended) in time."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        alive = []
+        for p in pids:
+            try:
+                state = Path(f"/proc/{p}/stat").read_text().rsplit(")", 1)[1].split()[0]
+            except OSError:
+                continue
+            if state != "Z":
+                alive.append(p)
+        if not alive:
+            return True
+        time.sleep(0.1)
+    return False
+
+
 def previous_outputs(folder: Path, names) -> dict:
     """Files as an earlier run left them (this command's names, known contents)."""
     folder.mkdir(exist_ok=True)
@@ -129,7 +162,10 @@ def test_drift_sigterm_while_simulating(tmp_path, extra):
     cmd = Command(args, tmp_path)
     cmd.wait_for(lambda: b"uniform sweep" in cmd.err)
     time.sleep(0.5)
+    workers = descendants(cmd.proc.pid)
+    assert bool(workers) == bool(extra)  # joblib's worker processes with --jobs 2
     check_terminated(cmd, cmd.terminate(), tmp_path, tmp_path / "res", before)
+    assert gone(workers), "worker processes outlived the command"
 
 
 def test_a_finished_run_replaces_the_previous_outputs_whole(tmp_path):
