@@ -45,8 +45,11 @@ def fixtures():
     from mqteach.continuous import ContinuousWorld
     from mqteach.driftworld import ConstantThrust
 
+    from mqteach.learner import train
+
     grid = maps.wei_ni_2019()
     world = ContinuousWorld.from_grid(grid)
+    train(grid, episodes=1)  # the compiled loop loaded (or compiled) before the timed probes
     return grid, world, ConstantThrust((0.0, 0.0))
 
 
@@ -72,6 +75,7 @@ def probes():
     )
 
     grid, world, still = fixtures()
+    W2 = (0.5, 0.5)
     mdp = grid.mdp
     S = grid.n_states
     out = []
@@ -422,6 +426,41 @@ def probes():
     bad("env.reset seed -1", "seed", lambda: env.reset(seed=-1))
     bad("env.step 99", "action", lambda: (env.reset(seed=0), env.step(99)))
     bad("env render_mode 'human'", "render_mode", lambda: DriftGridEnv(grid, render_mode="human"))
+    # more flags, options and values
+    from mqteach import pareto_front, td_update
+    from mqteach.plotting import plot_pareto_front
+
+    q2 = np.zeros(2)
+    bad(
+        "td_update terminal='no'",
+        "terminal",
+        lambda: td_update(q2, q2, np.zeros((2, 2)), W2, 0.5, 0.9, terminal="no"),
+    )
+    bad("pareto_front progress='yes'", "progress", lambda: pareto_front(grid, progress="yes"))
+    bad(
+        "Agent record_visits='yes'",
+        "record_visits",
+        lambda: mqteach.Agent(grid, record_visits="yes"),
+    )
+    bad("plot_pareto_front NaN", "front.values", lambda: plot_pareto_front(np.array([[0.0, NAN]])))
+    bad(
+        "sweep current_options=[1]",
+        "current_options",
+        lambda: evaluate.sweep(
+            world, [still], "uniform", (0.1,), seeds=1, progress=False, current_options=[1]
+        ),
+    )
+    bad(
+        "evaluate robot='r'",
+        "robot",
+        lambda: evaluate.evaluate(
+            world, [still], "uniform", 0.1, seeds=1, progress=False, robot="r"
+        ),
+    )
+    bad("Lineup robot='r'", "robot", lambda: _lineup(world, robot="r"))
+    bad("field X NaN", "X", lambda: water.field(np.array([NAN]), np.ones(1)))
+    bad("plot_map labels='no'", "labels", lambda: plot_map(grid, labels="no"))
+    bad("train max_steps=0", "max_steps", lambda: train(grid, episodes=2, max_steps=0))
     # legal extremes
     extreme("current strength 0", "strength", lambda: currents.make_current("vortex", world, 0.0))
     extreme(
@@ -522,7 +561,7 @@ def run_one(fn, param, kind):
         with contextlib.redirect_stderr(io.StringIO()):
             fn()
     except _Timeout:
-        return "hang", f"still running after {TIMEOUT_S} s"
+        return ("hang" if kind == "bad" else "failed"), f"still running after {TIMEOUT_S} s"
     except (ValueError, TypeError) as exc:
         if kind == "extreme":
             return "failed", f"{type(exc).__name__}: {exc}"
