@@ -14,7 +14,8 @@ Writes into ``--out`` (default ``figures/``):
 The claims compare the first and the last ``window`` episodes: the paper's 200
 (:data:`mqteach.experiment.LAST`), or half the run when it is shorter than 400
 episodes, and every table and figure says which window it used; so ``--episodes``
-is at least 2. The folder is written atomically (:mod:`mqteach.outputs`): a run that
+is at least 2. ``--jobs N`` trains the runs on N worker processes (joblib), with
+the same results for every N (every run has its own seed). The folder is written atomically (:mod:`mqteach.outputs`): a run that
 fails leaves the previous results whole, and ``--out`` must be new, empty or an
 earlier output of this command (checked before the experiment starts).
 """

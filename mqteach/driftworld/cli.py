@@ -8,6 +8,9 @@ For each strength, every controller (static plan followers, replanning A*, learn
 policies trained for that current) runs the same seeded episodes; the table has one
 line per (strength, controller): success rate and means over episodes.
 
+``--jobs N`` runs the seeded episodes on N worker processes (joblib): the same
+table and rows for every N (:mod:`mqteach.parallel`, docs/scaling.md).
+
 Every argument is checked before anything runs (ranges: :data:`MAX_STRENGTH`,
 :data:`MAX_TIME_LIMIT`; weights >= 0, not both zero; the output files' folders must
 exist and be writable), and each output file is written atomically.
