@@ -44,7 +44,6 @@ def fixtures():
     from mqteach import maps
     from mqteach.continuous import ContinuousWorld
     from mqteach.driftworld import ConstantThrust
-
     from mqteach.learner import train
 
     grid = maps.wei_ni_2019()

@@ -97,7 +97,11 @@ PROBES = [
     (["drift", "--csv", "{dir}/a.csv", "--figure", "{dir}/a.csv"], 2, "must end in"),
     (["reproduce", "--jobs", "0"], 2, "--jobs: must be an integer in [1, 1024] or -1 (every core)"),
     (["reproduce", "--jobs", "-2"], 2, "--jobs: must be an integer in [1, 1024]"),
-    (["drift", "--jobs", "two"], 2, "--jobs: must be an integer in [1, 1024] or -1 (every core), got 'two'"),
+    (
+        ["drift", "--jobs", "two"],
+        2,
+        "--jobs: must be an integer in [1, 1024] or -1 (every core), got 'two'",
+    ),
     (["drift", "--jobs", "1.5"], 2, "--jobs: must be an integer"),
     (["drift", "--jobs", "5000"], 2, "--jobs: must be an integer in [1, 1024]"),
     (["--help"], 0, ""),
