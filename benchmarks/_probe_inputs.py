@@ -12,7 +12,9 @@ sorts the outcome into a class:
 
 The process runs under an address-space limit (``MEMORY_LIMIT``), so that a probe
 that allocates too much raises MemoryError instead of swapping the machine.
-Run: ``python -m benchmarks.probe_inputs [-v]`` (``-v`` lists every probe).
+Run: ``python -m benchmarks._probe_inputs [-v]`` (``-v`` lists every probe). Not part
+of ``make bench`` (the leading underscore): it limits its own process's memory and
+replaces signal handlers, which the benchmarks run after it must not inherit.
 """
 
 from __future__ import annotations
