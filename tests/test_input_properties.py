@@ -302,3 +302,46 @@ def test_plot_values_refuses_nan_and_infinity(k, bad):
     values[k] = bad
     with pytest.raises(ValueError, match="values must hold finite numbers, got 1 NaN or inf"):
         plot_values(GRID, values)
+
+
+# ------------------------------------------- the exact solvers and the learner's config
+@FAST
+@given(
+    st.sampled_from(["gamma", "tol", "max_sweeps", "weights"]),
+    st.one_of(NOT_FINITE, st.floats(-1e9, -1e-9), NOT_NUMBERS, st.floats(1.0 + 1e-9, 1e9)),
+)
+def test_value_iteration_arguments_refused(name, value):
+    from mqteach import value_iteration
+
+    if name == "tol" and isinstance(value, float) and value > 1:
+        value = -value  # any finite tol >= 0 is legal
+    args = {"weights": (0.5, 0.5), "gamma": 0.9, name: value}
+    refused(lambda: value_iteration(GRID.mdp, **args), name)
+
+
+@FAST
+@given(st.sampled_from([0.0, 0.5, 0.95]), st.floats(0.0, 1.0))
+def test_value_iteration_legal_extremes_solve_exactly(gamma, w):
+    from mqteach import policy_evaluation, value_iteration
+
+    sol = value_iteration(GRID.mdp, (1.0 - w, w) if 0 < w < 1 else (0.5, 0.5), gamma)
+    np.testing.assert_allclose(
+        policy_evaluation(GRID.mdp, sol.policy, gamma), sol.V_vector, atol=1e-8
+    )
+
+
+@FAST
+@given(
+    st.sampled_from(["episodes", "alpha", "gamma", "max_steps", "q_init", "seed"]),
+    st.one_of(NOT_FINITE, st.integers(max_value=-1), st.floats(1.5, 1e9), NOT_NUMBERS),
+)
+def test_train_config_fields_refused(name, value):
+    from mqteach import TrainConfig
+
+    if name == "q_init" and validation._is_real(value) and math.isfinite(value):
+        value = math.nan  # any finite q_init is legal
+    if name in ("max_steps", "seed") and value is None:
+        value = "none"  # None is legal there (the env's limit; fresh entropy)
+    if name == "episodes" and isinstance(value, float) and math.isfinite(value):
+        value = -1  # a float episodes is refused as a type, tested with the others
+    refused(lambda: TrainConfig(**{name: value}), name)
