@@ -178,3 +178,44 @@ def test_a_finished_run_replaces_the_previous_outputs_whole(tmp_path):
     assert sorted(p.name for p in out.iterdir()) == sorted(OUTPUTS)
     assert all(not (out / n).read_bytes().startswith(PREVIOUS) for n in OUTPUTS)
     assert litter(tmp_path) == []
+
+
+class _Stop(Exception):
+    pass
+
+
+def test_signals_deferred_holds_a_signal_until_the_block_ends():
+    from mqteach.outputs import signals_deferred
+
+    def stop(signum, frame):
+        raise _Stop(signum)
+
+    previous = signal.signal(signal.SIGTERM, stop)
+    done = []
+    try:
+        with pytest.raises(_Stop):
+            with signals_deferred():
+                os.kill(os.getpid(), signal.SIGTERM)
+                time.sleep(0.05)  # a handler in force would have raised by now
+                done.append("the block ran to its end")
+        assert done == ["the block ran to its end"]
+        assert signal.getsignal(signal.SIGTERM) is stop  # the handler is back
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def test_a_temporary_is_removed_when_the_block_is_interrupted(tmp_path):
+    from mqteach.outputs import atomic_dir, atomic_file
+
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / "a.txt").write_text("previous")
+    with pytest.raises(KeyboardInterrupt):
+        with atomic_dir(tmp_path / "out", ("a.txt",)) as tmp:
+            (tmp / "a.txt").write_text("new, half written")
+            raise KeyboardInterrupt
+    with pytest.raises(KeyboardInterrupt):
+        with atomic_file(tmp_path / "out" / "a.txt") as tmp:
+            tmp.write_text("new")
+            raise KeyboardInterrupt
+    assert sorted(p.name for p in tmp_path.rglob("*")) == ["a.txt", "out"]
+    assert (tmp_path / "out" / "a.txt").read_text() == "previous"
