@@ -30,6 +30,19 @@ import sys
 import warnings
 
 DEFAULT_MAX_STEPS = 1000  # the step limit of the env and of training (mqteach.learn.config)
+# The longest episode any run or environment allows: a billion steps is minutes of the
+# compiled loop for one episode (and the loop counts steps in 64-bit integers).
+MAX_EPISODE_STEPS = 10**9
+
+
+def check_max_steps(name: str, value) -> int:
+    """A step limit per episode: an integer in [1, :data:`MAX_EPISODE_STEPS`]."""
+    from .validation import check_positive_int
+
+    return check_positive_int(
+        name, value, maximum=MAX_EPISODE_STEPS, why="a longer episode would run for hours"
+    )
+
 
 ENV_ID = "mqteach/DriftGrid-v0"
 

@@ -8,6 +8,9 @@ For each strength, every controller (static plan followers, replanning A*, learn
 policies trained for that current) runs the same seeded episodes; the table has one
 line per (strength, controller): success rate and means over episodes.
 
+``--jobs N`` runs the seeded episodes on N worker processes (joblib): the same
+table and rows for every N (:mod:`mqteach.parallel`, docs/scaling.md).
+
 Every argument is checked before anything runs (ranges: :data:`MAX_STRENGTH`,
 :data:`MAX_TIME_LIMIT`; weights >= 0, not both zero; the output files' folders must
 exist and be writable), and each output file is written atomically.
@@ -28,13 +31,12 @@ from .currents import CURRENTS
 from .evaluate import SUMMARY
 from .lineup import DEFAULT_LINEUP, LEARNED, STATIC
 from .robot import Robot
-from .simulate import DT, TIME_LIMIT
+from .simulate import DT, MAX_TIME_LIMIT, TIME_LIMIT
 
 TOP_SPEED = Robot().top_speed  # m/s, of the default robot every controller drives
 # Beyond five times the robot's top speed every controller is only carried along; the
 # grid's drift would be several cells per move (and the map is 20 cells across).
 MAX_STRENGTH = 5.0 * TOP_SPEED
-MAX_TIME_LIMIT = 3600.0  # s: an hour of simulated time, 72,000 steps of DT
 FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
 MAX_SEEDS = 10_000  # episodes per controller and strength: up to 1800 physics steps each
 
@@ -104,6 +106,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="also save a side-by-side GIF of the first and last controllers at the "
         "largest strength, seed 0",
     )
+    parser.add_argument(
+        "--jobs", type=argtypes.jobs, default=1, metavar="N", help=argtypes.JOBS_HELP
+    )
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
 
@@ -151,6 +156,7 @@ def run(args) -> int:
         seeds=args.seeds,
         progress=not args.no_progress,
         time_limit=args.time_limit,
+        jobs=getattr(args, "jobs", 1),
     )
     print(
         f"drift world: {args.current} current, map wei_ni_2019, {args.seeds} seeds, "

@@ -229,7 +229,7 @@ class Test:
     output: Output | None = None
     expected: Callable[..., Any] | None = None
     compare: Compare = field(default_factory=close)
-    check: Callable[[Case, Any, dict], "str | None"] | None = None
+    check: Callable[[Case, Any, dict], str | None] | None = None
     hint: str = ""
     seed: int = 0
     read: str | None = None

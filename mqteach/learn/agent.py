@@ -47,7 +47,8 @@ class Agent:
 
     def __init__(self, model, config=None, *, record_visits: bool = False, **overrides):
         from ..model.sof import normalise_weights
-        from .learner import _as_rng, _config, _max_steps, _model_of
+        from ..validation import check_flag
+        from .learner import _as_rng, _config, _max_steps, _model_of, check_run_memory
 
         self.config = cfg = _config(config, (), overrides)
         mdp, limit, _ = _model_of(model)
@@ -56,6 +57,8 @@ class Agent:
                 "Agent steps a model (GridWorld, MOMDP or an unwrapped DriftGridEnv); "
                 f"got {type(model).__name__}: train() handles other environments"
             )
+        record_visits = check_flag("record_visits", record_visits)
+        check_run_memory(cfg.episodes, mdp)
         self.mdp, self.strategy = mdp, make_strategy(cfg.strategy)
         self.max_steps = _max_steps(cfg, limit)
         self.weights = normalise_weights(cfg.weights, mdp.n_objectives)

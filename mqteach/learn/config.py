@@ -26,7 +26,11 @@ from typing import Any
 import numpy as np
 
 from ..exact.dp import DEFAULT_GAMMA
-from ..registration import DEFAULT_MAX_STEPS  # the environment's step limit, training's too
+from ..registration import (  # the environment's step limit, training's too
+    DEFAULT_MAX_STEPS,
+    MAX_EPISODE_STEPS,
+    check_max_steps,
+)
 from ..validation import check_positive_int, check_probability, check_real, short_repr
 from ..validation import check_seed as check_seed_int
 from .schedules import as_alpha
@@ -104,6 +108,7 @@ class TrainConfig:
         "the step limit per episode; None: the environment's own limit, else "
         f"{DEFAULT_MAX_STEPS}. A cut episode bootstraps its last step",
         low=1,
+        high=MAX_EPISODE_STEPS,
         ui=(50, 5000, 50),
     )
     q_init: float = _field(
@@ -130,7 +135,7 @@ class TrainConfig:
         put("alpha", float(self.alpha) if isinstance(self.alpha, numbers.Real) else alpha)
         put("gamma", check_probability("gamma", self.gamma))
         if self.max_steps is not None:
-            put("max_steps", check_positive_int("max_steps", self.max_steps))
+            put("max_steps", check_max_steps("max_steps", self.max_steps))
         put("q_init", check_real("q_init", self.q_init))
         put("seed", check_seed(self.seed))
 

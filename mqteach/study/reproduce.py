@@ -14,7 +14,8 @@ Writes into ``--out`` (default ``figures/``):
 The claims compare the first and the last ``window`` episodes: the paper's 200
 (:data:`mqteach.experiment.LAST`), or half the run when it is shorter than 400
 episodes, and every table and figure says which window it used; so ``--episodes``
-is at least 2. The folder is written atomically (:mod:`mqteach.outputs`): a run that
+is at least 2. ``--jobs N`` trains the runs on N worker processes (joblib), with
+the same results for every N (every run has its own seed). The folder is written atomically (:mod:`mqteach.outputs`): a run that
 fails leaves the previous results whole, and ``--out`` must be new, empty or an
 earlier output of this command (checked before the experiment starts).
 """
@@ -71,6 +72,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--alpha", **argtypes.option(FIELDS["alpha"], "learning rate"))
     parser.add_argument("--gamma", **argtypes.option(FIELDS["gamma"], "discount factor"))
     parser.add_argument("--seed", **argtypes.option(FIELDS["seed"], "root seed of the runs"))
+    parser.add_argument(
+        "--jobs", type=argtypes.jobs, default=1, metavar="N", help=argtypes.JOBS_HELP
+    )
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
 
@@ -97,7 +101,7 @@ def run(args) -> int:
         warnings.simplefilter("ignore", InterruptedRunsWarning)  # said below, as one line
         ex = run_experiment(
             grid, runs=args.runs, episodes=args.episodes, alpha=args.alpha, gamma=args.gamma,
-            seed=args.seed, progress=not args.no_progress,
+            seed=args.seed, progress=not args.no_progress, jobs=getattr(args, "jobs", 1),
         )  # fmt: skip
     if ex.interrupted:  # Ctrl-C: the claims need every run; the old outputs stay
         done = ", ".join(f"{k} {len(v)}/{args.runs}" for k, v in ex.results.items())
