@@ -32,7 +32,11 @@ _PASS, _FAIL = "✅ Test case passed", "❌ Test case failed\n"
 
 
 def grading_mode() -> bool:
-    """Whether this kernel is being graded by Otter (its init cell set grading mode)."""
+    """Whether this notebook is being graded: ``MQTEACH_GRADING=1``, which the sandboxed
+    runner of ``mqteach grade`` sets (:mod:`mqteach.grading.runner`), or Otter's grading
+    mode. The student can fake either: it only silences feedback, it grants nothing."""
+    if os.environ.get("MQTEACH_GRADING") == "1":
+        return True
     otter_nb = sys.modules.get("otter.check.notebook")
     return bool(getattr(getattr(otter_nb, "Notebook", None), "_grading_mode", False))
 
