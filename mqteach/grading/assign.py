@@ -32,8 +32,6 @@ from pathlib import Path
 
 import nbformat
 
-from .lint import lint_question
-
 ROOT = Path(__file__).resolve().parents[2]
 SOURCE_GLOB = "[0-9][0-9]_*.ipynb"
 SOLUTION_MARKERS = ("BEGIN SOLUTION", "END SOLUTION", "# SOLUTION", "# HIDDEN")
@@ -109,7 +107,7 @@ def dumps(nb) -> str:
 
 
 def _questions(source_nb) -> list[dict]:
-    """Every ``# BEGIN QUESTION`` block's name, points and manual flag, in order."""
+    """Every ``# BEGIN QUESTION`` block's name, points, manual and all_or_nothing flags."""
     import yaml
 
     found = []
@@ -122,36 +120,61 @@ def _questions(source_nb) -> list[dict]:
                     "name": str(conf["name"]),
                     "points": conf.get("points", 1),
                     "manual": bool(conf.get("manual", False)),
+                    "all_or_nothing": bool(conf.get("all_or_nothing", False)),
                 }
             )
     return found
 
 
-def read_tests(zip_path: Path) -> dict[str, dict]:
-    """The OK-format test dict of every question in an autograder zip (ours: trusted)."""
-    tests = {}
+def _is_hidden(cell) -> bool:
+    return cell.cell_type == "code" and cell.source.lstrip().startswith("# HIDDEN")
+
+
+def hidden_cells(source_nb) -> dict[str, list[str]]:
+    """The ``# HIDDEN`` code cells of every question's ``# BEGIN TESTS`` block, in order."""
+    import yaml
+
+    found: dict[str, list[str]] = {}
+    question, in_tests = None, False
+    for cell in source_nb.cells:
+        text = cell.source.strip()
+        if cell.cell_type == "raw" and re.match(r"#\s*BEGIN\s+QUESTION", text, re.I):
+            conf = yaml.safe_load(text.split("\n", 1)[1] if "\n" in text else "") or {}
+            question = str(conf["name"])
+        elif cell.cell_type == "raw" and re.match(r"#\s*BEGIN\s+TESTS", text, re.I):
+            in_tests = True
+        elif cell.cell_type == "raw" and re.match(r"#\s*END\s+TESTS", text, re.I):
+            in_tests = False
+        elif in_tests and question and _is_hidden(cell):
+            found.setdefault(question, []).append(cell.source)
+    return found
+
+
+def read_tests(zip_path: Path) -> dict[str, list[str]]:
+    """The hidden test sources of every question in an autograder zip (ours: trusted)."""
     with zipfile.ZipFile(zip_path) as zf:
-        for name in sorted(zf.namelist()):
-            if re.fullmatch(r"tests/[^/]+\.py", name):
-                env: dict = {}
-                exec(compile(zf.read(name).decode(), name, "exec"), env)  # noqa: S102
-                tests[env["test"]["name"]] = env["test"]
-    return tests
+        names = set(zf.namelist())
+        if "manifest.json" not in names:
+            return {}
+        manifest = json.loads(zf.read("manifest.json"))
+        return {
+            q: [zf.read(f).decode() for f in files]
+            for q, files in manifest.get("hidden_sources", manifest.get("hidden", {})).items()
+        }
 
 
-def hidden_cases(tests: dict[str, dict]) -> list[tuple[str, list[str]]]:
-    """(question, its distinctive code lines) of every hidden test case."""
+def hidden_cases(tests: dict[str, list[str]]) -> list[tuple[str, list[str]]]:
+    """(question, its distinctive code lines) of every hidden test cell."""
     cases = []
-    for q, spec in tests.items():
-        for case in spec["suites"][0]["cases"]:
-            if case.get("hidden", True):
-                lines = []
-                for line in case["code"].splitlines():
-                    line = re.sub(r"^\s*(>>>|\.\.\.)\s?", "", line).strip()
-                    if len(line) >= 12 and not line.startswith(("import ", "from ", "#")):
-                        lines.append(line)
-                if lines:
-                    cases.append((q, lines))
+    for q, codes in tests.items():
+        for code in codes:
+            lines = []
+            for line in code.splitlines():
+                line = line.strip()
+                if len(line) >= 12 and not line.startswith(("import ", "from ", "#")):
+                    lines.append(line)
+            if lines:
+                cases.append((q, lines))
     return cases
 
 
@@ -170,7 +193,7 @@ def leaked_cases(text: str, cases: list[tuple[str, list[str]]]) -> list[str]:
     return found
 
 
-def check_student(text: str, tests: dict[str, dict], name: str) -> None:
+def check_student(text: str, tests: dict[str, list[str]], name: str) -> None:
     """Refuse a student notebook holding solution markers or a hidden test."""
     for marker in SOLUTION_MARKERS:
         if marker in text:
@@ -190,50 +213,126 @@ def check_student(text: str, tests: dict[str, dict], name: str) -> None:
         raise AssignError(f"{name}: a hidden test is visible to students ({leak})")
 
 
+GRADESCOPE_FILES = ("run_autograder", "setup.sh")
+
+
+def write_zip(path: Path, stem: str, questions: list[dict], hidden: dict[str, list[str]]) -> dict:
+    """The judge's zip: manifest.json, hidden/<q>_<k>.py, Gradescope's entry points."""
+    from .judge import FORMAT, is_new_format
+
+    manifest = {"format": FORMAT, "assignment": stem, "questions": [], "hidden": {}}
+    manifest["hidden_sources"] = {}
+    members: dict[str, str] = {}
+    old = []
+    for q in questions:
+        q = dict(q)
+        codes = hidden.get(q["name"], [])
+        new = [c for c in codes if is_new_format(c)]
+        for k, code in enumerate(codes, 1):
+            member = f"hidden/{q['name']}_{k}.py"
+            members[member] = code
+            manifest["hidden_sources"].setdefault(q["name"], []).append(member)
+            if code in new:
+                manifest["hidden"].setdefault(q["name"], []).append(member)
+            else:
+                old.append(
+                    f"{stem} {q['name']}: hidden test cell {k} is in the old format "
+                    "(it defines no TEST = Test(...)): not graded until it is converted "
+                    "(instructor/README.md, 'Tests')"
+                )
+        q["auto"] = bool(new) and not q["manual"]
+        if codes and not new:
+            q["old_format"] = True
+        manifest["questions"].append(q)
+    gradescope = Path(__file__).with_name("gradescope")
+    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as zf:
+        zf.writestr("manifest.json", json.dumps(manifest, indent=1, sort_keys=True) + "\n")
+        for member, code in sorted(members.items()):
+            zf.writestr(member, code)
+        for name in GRADESCOPE_FILES:
+            info = zipfile.ZipInfo(name)
+            info.external_attr = 0o755 << 16
+            zf.writestr(info, (gradescope / name).read_text(encoding="utf-8"))
+        zf.writestr("requirements.txt", "")
+    return {"assignment": stem, "questions": manifest["questions"], "lint": old}
+
+
+def _without_hidden(source: Path, dest: Path) -> Path:
+    nb = nbformat.read(source, 4)
+    nb.cells = [c for c in nb.cells if not _is_hidden(c)]
+    nbformat.write(nb, dest)
+    return dest
+
+
+def verify(zip_path: Path, solution: Path, student: Path, manifest: dict) -> list[str]:
+    """The solution graded by the judge earns full marks, the blank student version less."""
+    from .judge import judge, load_assignment
+    from .sandbox import Limits, NoSandbox, find
+
+    assignment = load_assignment(zip_path, manifest_path=Path("/nonexistent"))
+    if not assignment.auto:
+        return []
+    box = find() or NoSandbox()  # the instructor's own notebooks
+    limits = Limits(wall=1800.0)
+    problems = []
+    sol = judge(solution, assignment, box, limits)
+    if sol.error:
+        problems.append(f"the solution could not be graded: {sol.error}")
+    for q in assignment.auto:
+        if sol.points.get(q, 0.0) != assignment.possible(q):
+            problems.append(
+                f"the solution earns {sol.points.get(q, 0.0):g}/{assignment.possible(q):g} on {q}"
+                + (f": {sol.details[q]}" if q in sol.details else "")
+            )
+    blank = judge(student, assignment, box, limits)
+    possible = sum(assignment.possible(q) for q in assignment.auto)
+    if blank.error is None and sum(blank.points.values()) >= possible:
+        problems.append("the blank student version earns full marks")
+    return problems
+
+
 def build(source: Path, out_dir: Path, run_tests: bool = True) -> dict:
     """Assign one source; return {'student': text, 'solution': text, 'zip': path, 'manifest'}."""
     stem = source.stem
-    first = nbformat.read(source, 4).cells[0]
+    source_nb = nbformat.read(source, 4)
+    first = source_nb.cells[0]
     if first.cell_type != "raw" or first.source.strip() != ASSIGNMENT_CONFIG.format(name=stem):
         raise AssignError(
             f"{source.name}: the first cell must be the raw assignment config "
             f"(mqteach.grading.assign.ASSIGNMENT_CONFIG with name: {stem})"
         )
-    otter_assign(source, out_dir, run_tests=run_tests)
-    student = dumps(normalise(nbformat.read(out_dir / "student" / f"{stem}.ipynb", 4)))
-    solution = dumps(normalise(nbformat.read(out_dir / "autograder" / f"{stem}.ipynb", 4)))
-    zips = sorted((out_dir / "autograder").glob(f"{stem}-autograder_*.zip"))
-    if len(zips) != 1:
-        raise AssignError(f"{stem}: expected one autograder zip, found {len(zips)}")
-    tests = read_tests(zips[0])
-    check_student(student, tests, stem)
-    questions = _questions(nbformat.read(source, 4))
-    warnings = []
-    for q in questions:
-        q["auto"] = q["name"] in tests
-        if q["auto"]:
-            warnings += [f"{stem} {q['name']}: {w}" for w in lint_question(tests[q["name"]])]
-    manifest = {"assignment": stem, "questions": questions, "lint": warnings}
-    return {"student": student, "solution": solution, "zip": zips[0], "manifest": manifest}
+    out_dir.mkdir(parents=True, exist_ok=True)
+    public_only = out_dir / "source" / source.name
+    public_only.parent.mkdir(parents=True, exist_ok=True)
+    _without_hidden(source, public_only)
+    otter_assign(public_only, out_dir / "otter", run_tests=False)
+    otter = out_dir / "otter"
+    student = dumps(normalise(nbformat.read(otter / "student" / f"{stem}.ipynb", 4)))
+    solution = dumps(normalise(nbformat.read(otter / "autograder" / f"{stem}.ipynb", 4)))
+    hidden = hidden_cells(source_nb)
+    check_student(student, hidden, stem)
+    zip_path = out_dir / f"{stem}.zip"
+    manifest = write_zip(zip_path, stem, _questions(source_nb), hidden)
+    if run_tests:
+        (out_dir / "solution.ipynb").write_text(solution, encoding="utf-8")
+        (out_dir / "student.ipynb").write_text(student, encoding="utf-8")
+        problems = verify(zip_path, out_dir / "solution.ipynb", out_dir / "student.ipynb", manifest)
+        if problems:
+            raise AssignError(f"{stem}: " + "; ".join(problems))
+    return {"student": student, "solution": solution, "zip": zip_path, "manifest": manifest}
 
 
 def add_requirements(zip_path: Path, requirements: list[str]) -> None:
-    """Add pip requirements (e.g. mqteach's wheel or git URL) to an autograder's environment.
-
-    Gradescope builds its image from the zip's environment.yml; Otter puts only itself
-    there, and the tests need mqteach."""
-    import yaml
-
+    """Add pip requirements (e.g. mqteach's wheel or git URL) that Gradescope's setup.sh installs."""
     with zipfile.ZipFile(zip_path) as zf:
-        files = {n: zf.read(n) for n in zf.namelist()}
-    env = yaml.safe_load(files["environment.yml"])
-    for dep in env["dependencies"]:
-        if isinstance(dep, dict) and "pip" in dep:
-            dep["pip"] += [r for r in requirements if r not in dep["pip"]]
-    files["environment.yml"] = yaml.safe_dump(env, sort_keys=False).encode()
+        files = {n: (zf.getinfo(n), zf.read(n)) for n in zf.namelist()}
+    info, old = files["requirements.txt"]
+    lines = [ln for ln in old.decode().splitlines() if ln.strip()]
+    lines += [r for r in requirements if r not in lines]
+    files["requirements.txt"] = (info, ("\n".join(lines) + "\n").encode())
     with zipfile.ZipFile(zip_path, "w", zipfile.ZIP_DEFLATED) as zf:
-        for name, data in files.items():
-            zf.writestr(name, data)
+        for _name, (info, data) in files.items():
+            zf.writestr(info, data)
 
 
 def assign(

@@ -23,7 +23,7 @@ def _require_otter() -> None:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """``mqteach grade SUBMISSION... [--out grades.csv] [--timeout S]``."""
+    """``mqteach grade SUBMISSION... [--out grades.csv] [--timeout S] [--jobs N] [--resume] [--no-sandbox]``."""
     from ..argtypes import integer, output_file, real
 
     parser.add_argument(
@@ -57,13 +57,26 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=ROOT / "dist" / "autograder",
         help="folder of the NN_name.zip autograders (default dist/autograder)",
     )
+    parser.add_argument(
+        "--resume",
+        action="store_true",
+        help="keep the submissions already graded in --out and grade only the others",
+    )
+    parser.add_argument(
+        "--no-sandbox",
+        action="store_true",
+        help="grade without an OS sandbox (unsafe: the submissions run as you)",
+    )
+    parser.add_argument(
+        "--memory",
+        type=real(0.1, 1024, unit="GB"),
+        default=2.0,
+        help="memory limit of one submission in GB (default 2)",
+    )
 
 
 def check_arguments(args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
-    """Submissions that do not exist and an empty autograder folder are usage errors."""
-    missing = [str(p) for p in args.submissions if not p.exists()]
-    if missing:
-        parser.error(f"SUBMISSION must be an existing file or folder, got {', '.join(missing)}")
+    """An empty autograder folder is a usage error (missing submissions are reported by grade)."""
     if not any(Path(args.autograder).glob("[0-9][0-9]_*.zip")):
         parser.error(
             f"--autograder {str(args.autograder)!r} holds no NN_name.zip: run `make assign` first"
@@ -71,11 +84,32 @@ def check_arguments(args: argparse.Namespace, parser: argparse.ArgumentParser) -
 
 
 def run(args: argparse.Namespace) -> int:
-    _require_otter()
-    from .grade import grade
+    from .grade import TOTAL, grade
+    from .sandbox import MISSING, Limits, NoSandbox, find
 
-    rows = grade(args.submissions, args.out, args.autograder, args.timeout, args.jobs)
-    totals = [r for r in rows if r["question"] == "TOTAL (auto-graded)"]
+    if args.no_sandbox:
+        box = NoSandbox()
+        print(f"mqteach grade: WARNING: no sandbox: {NoSandbox.UNPROTECTED}", file=sys.stderr)
+    else:
+        box = find()
+        if box is None:
+            print(f"mqteach grade: {MISSING}", file=sys.stderr)
+            return 2
+    print(f"mqteach grade: sandbox: {box.describe()}", file=sys.stderr)
+    limits = Limits(
+        wall=float(args.timeout), cpu=int(max(1, args.timeout)), memory=int(args.memory * 2**30)
+    )
+    rows = grade(
+        args.submissions,
+        args.out,
+        args.autograder,
+        args.timeout,
+        args.jobs,
+        sandbox=box,
+        resume=args.resume,
+        limits=limits,
+    )
+    totals = [r for r in rows if r["question"] == TOTAL]
     errors = sum(r["question"].startswith("ERROR") for r in rows)
     print(f"graded {len(totals)} submissions ({errors} could not be graded); wrote {args.out}")
     return 0

@@ -1,84 +1,39 @@
-"""``mqteach grade``: grade submissions with the hidden tests, one CSV row per question.
+"""``mqteach grade``: grade submissions with the judge, one CSV row per question.
 
-For every submission: read it (not a notebook: a row saying so), tell its assignment
+For every submission: read it (a corrupt notebook is an ERROR row), tell its assignment
 (the notebook's ``otter.assignment_name`` metadata, else its file name), scan its code
-(:mod:`mqteach.grading.scan`), then grade a copy in a fresh kernel with ``otter run``
-and the assignment's autograder zip, with :mod:`mqteach.grading.guard` installed before
-the first cell and the grading event raised after the last. The points are the guard's
-authenticated report (Otter's results.json only as a cross-check: the lower of the two
-counts); questions a finding could have affected get 0. A crash, a time-out or an
-incomplete report gives 0 points and a row saying so, and grading goes on.
+for the instructor (:mod:`.scan`: NOTE rows, no points taken), then let the judge
+(:mod:`.judge`) run it in the sandbox (:mod:`.sandbox`) and score its answers. Each
+submission's rows are written to the CSV as soon as it is graded (the whole file
+replaced atomically, rows in the order of the submissions: the same CSV for any
+``jobs``), so an interrupted run keeps them and ``resume`` grades only the rest.
 """
 
 from __future__ import annotations
 
 import csv
-import json
-import os
 import re
-import secrets
-import subprocess
 import sys
-import tempfile
 import threading
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import nbformat
+from .judge import MAX_NOTEBOOK_BYTES, Assignment, JudgeError, judge, load_assignment
+from .sandbox import Limits, Sandbox
+from .scan import library_uses, scan_notebook
 
-from .assign import ROOT, read_tests
-from .lint import module_aliases, used_names
-from .report import decide, parse_report
-from .scan import scan_notebook
-
-GUARD_CELL = (
-    "# mqteach grade: the guard (mqteach/grading/guard.py), before any cell of the submission\n"
-    "import mqteach.grading.guard as _mqteach_guard\n"
-    "_mqteach_guard.install({secret!r})\n"
-    "del _mqteach_guard"
-)
-RUN_CELL = (
-    "# mqteach grade: the guard runs the hidden tests now\n"
-    "import sys as _mqteach_sys\n"
-    '_mqteach_sys.audit("mqteach.grading.run")'
-)
 FIELDS = ("submission", "notebook", "question", "points", "possible")
-
-
-@dataclass
-class Assignment:
-    """What the grader knows of one assignment (from dist/autograder)."""
-
-    name: str
-    zip: Path
-    questions: list[dict]  # name, points, manual, auto (the manifest, in notebook order)
-    tests: dict[str, dict]  # question -> OK-format test (hidden included)
-
-    @property
-    def auto(self) -> list[str]:
-        return [q["name"] for q in self.questions if q.get("auto") and q["name"] in self.tests]
-
-    def possible(self, question: str) -> float:
-        return float(next(q["points"] for q in self.questions if q["name"] == question))
-
-    def names(self, question: str) -> set[str]:
-        cases = self.tests[question]["suites"][0]["cases"]
-        return set().union(*(used_names(c["code"]) for c in cases))
+TOTAL = "TOTAL (auto-graded)"
 
 
 def load_assignments(autograder_dir: Path) -> dict[str, Assignment]:
+    """Every NN_name.zip of a folder; a zip the judge cannot use is reported and skipped."""
     found = {}
     for zp in sorted(Path(autograder_dir).glob("[0-9][0-9]_*.zip")):
-        manifest_path = zp.with_suffix(".json")
-        tests = read_tests(zp)
-        if manifest_path.exists():
-            questions = json.loads(manifest_path.read_text())["questions"]
-        else:  # a zip made elsewhere: the auto-graded questions only
-            questions = [
-                {"name": q, "points": t.get("points", 1), "manual": False, "auto": True}
-                for q, t in tests.items()
-            ]
-        found[zp.stem] = Assignment(zp.stem, zp.resolve(), questions, tests)
+        try:
+            found[zp.stem] = load_assignment(zp)
+        except JudgeError as err:
+            print(f"mqteach grade: skipping {zp}: {err}", file=sys.stderr)
     return found
 
 
@@ -91,6 +46,7 @@ class Outcome:
     points: dict[str, float] = field(default_factory=dict)  # auto questions
     notes: list[str] = field(default_factory=list)
     error: str | None = None
+    details: dict[str, str] = field(default_factory=dict)
 
     def rows(self, assignment: Assignment | None) -> list[dict]:
         base = {"submission": self.submission, "notebook": self.notebook}
@@ -109,7 +65,7 @@ class Outcome:
         elif assignment is not None:
             for q in assignment.questions:
                 if q["name"] in assignment.auto:
-                    got = self.points.get(q["name"], 0.0)
+                    got = min(self.points.get(q["name"], 0.0), assignment.possible(q["name"]))
                     total, possible = total + got, possible + assignment.possible(q["name"])
                     rows.append(
                         {
@@ -120,24 +76,18 @@ class Outcome:
                         }
                     )
                 else:
+                    label = "manual" if q.get("manual") else "not graded: old-format hidden test"
                     rows.append(
                         {
                             **base,
-                            "question": f"{q['name']} (manual)",
+                            "question": f"{q['name']} ({label})",
                             "points": "",
                             "possible": _num(float(q["points"])),
                         }
                     )
         for note in self.notes:
             rows.append({**base, "question": f"NOTE: {note}", "points": "", "possible": ""})
-        rows.append(
-            {
-                **base,
-                "question": "TOTAL (auto-graded)",
-                "points": _num(total),
-                "possible": _num(possible),
-            }
-        )
+        rows.append({**base, "question": TOTAL, "points": _num(total), "possible": _num(possible)})
         return rows
 
 
@@ -145,15 +95,24 @@ def _num(x: float):
     return int(x) if float(x).is_integer() else round(float(x), 6)
 
 
-def expand(paths: list[str | Path]) -> list[Path]:
-    """Files to grade: the named files, and every (non-hidden) file in a named folder."""
-    out = []
+def expand(paths: list[str | Path]) -> tuple[list[Path], list[str]]:
+    """(files to grade, one line per problem): named files, and a folder's *.ipynb."""
+    out, problems = [], []
     for p in map(Path, paths):
         if p.is_dir():
-            out += sorted(f for f in p.iterdir() if f.is_file() and not f.name.startswith("."))
-        else:
+            found = sorted(
+                f
+                for f in p.iterdir()
+                if f.is_file() and f.suffix == ".ipynb" and not f.name.startswith(".")
+            )
+            if not found:
+                problems.append(f"{p}: a folder with no notebooks (*.ipynb)")
+            out += found
+        elif p.exists():
             out.append(p)
-    return out
+        else:
+            problems.append(f"{p}: no such file or folder")
+    return list(dict.fromkeys(out)), problems
 
 
 def identify(nb, path: Path, known: dict[str, Assignment]) -> str | None:
@@ -169,138 +128,30 @@ def identify(nb, path: Path, known: dict[str, Assignment]) -> str | None:
     return matches[0] if len(matches) == 1 else None
 
 
-def _graded_copy(nb, assignment: str, secret: str):
-    """The submission as graded: Otter's check markers removed, the guard added."""
-    nb = nbformat.from_dict(json.loads(json.dumps(nb)))
-    for cell in nb.cells:
-        cell.metadata.pop("otter", None)
-        if cell.cell_type == "code":
-            cell.outputs, cell.execution_count = [], None
-    nb.metadata["kernelspec"] = {
-        "name": "python3",
-        "display_name": "Python 3",
-        "language": "python",
-    }
-    nb.metadata.setdefault("otter", {})["assignment_name"] = assignment
-    nb.cells.insert(0, nbformat.v4.new_code_cell(GUARD_CELL.format(secret=secret)))
-    nb.cells.append(nbformat.v4.new_code_cell(RUN_CELL))
-    for cell in nb.cells:
-        cell.pop("id", None)
-    nb.nbformat_minor = 4
+def _read_notebook(path: Path):
+    import json
+
+    import nbformat
+
+    if path.stat().st_size > MAX_NOTEBOOK_BYTES:
+        raise ValueError(f"larger than {MAX_NOTEBOOK_BYTES} bytes")
+    nb = nbformat.reads(path.read_text(encoding="utf-8"), as_version=4)
+    nbformat.validate(nb)
+    json.dumps(nb)
     return nb
 
 
-def _kill_tree(proc: subprocess.Popen) -> None:
-    try:
-        import psutil
-
-        parent = psutil.Process(proc.pid)
-        for child in parent.children(recursive=True):
-            child.kill()
-    except Exception:
-        pass
-    proc.kill()
-
-
-def _otter_scores(results_json: Path) -> dict[str, float]:
-    try:
-        tests = json.loads(results_json.read_text())["tests"]
-    except (OSError, ValueError, KeyError):
-        return {}
-    return {t["name"]: float(t["score"]) for t in tests if t.get("score") is not None}
-
-
-def run_guarded(nb, assignment: Assignment, timeout: float, protected: list[str]):
-    """Execute the graded copy; return (records, problem, otter's scores)."""
-    key = secrets.token_bytes(32)
-    with tempfile.TemporaryDirectory(prefix="mqteach-grade-") as tmp:
-        tmp = Path(tmp)
-        fifo = tmp / "report.fifo"
-        os.mkfifo(fifo, 0o600)
-        secret = tmp / "secret.json"
-        tests = [[q, f"tests/{q}.py"] for q in assignment.auto]
-        aliases = {}
-        for q in assignment.auto:
-            aliases.update(module_aliases(assignment.tests[q]))
-        secret.write_text(
-            json.dumps(
-                {
-                    "key": key.hex(),
-                    "fifo": str(fifo),
-                    "tests": tests,
-                    "protected": protected,
-                    "aliases": aliases,
-                }
-            )
-        )
-        secret.chmod(0o600)
-        copy = tmp / f"{assignment.name}.ipynb"
-        nbformat.write(_graded_copy(nb, assignment.name, str(secret)), copy)
-        out = tmp / "out"
-        out.mkdir()
-        chunks: list[bytes] = []
-
-        def read():
-            with open(fifo, "rb") as f:
-                while block := f.read(65536):
-                    chunks.append(block)
-
-        reader = threading.Thread(target=read, daemon=True)
-        reader.start()
-        env = dict(os.environ)
-        env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), env.get("PYTHONPATH")]))
-        cmd = [
-            sys.executable,
-            "-m",
-            "otter",
-            "run",
-            "--no-logo",
-            "-a",
-            str(assignment.zip),
-            "-o",
-            str(out),
-            str(copy),
-        ]
-        proc = subprocess.Popen(
-            cmd,
-            cwd=tmp,
-            env=env,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.STDOUT,
-            start_new_session=True,
-        )
-        problem = None
-        try:
-            proc.communicate(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            _kill_tree(proc)
-            proc.communicate()
-            problem = f"timed out after {timeout:g} s"
-        if reader.is_alive():  # no writer ever came (or it hangs): end the read
-            try:
-                os.close(os.open(fifo, os.O_WRONLY | os.O_NONBLOCK))
-            except OSError:
-                pass
-            reader.join(5)
-        records, report_problem = parse_report(b"".join(chunks), key)
-        return records, problem or report_problem, _otter_scores(out / "results.json")
-
-
-def protected_paths() -> list[str]:
-    """What no submission may read: the instructor's sources, solutions and hidden tests."""
-    return [str(ROOT / d) for d in ("instructor", "dist", "tests") if (ROOT / d).exists()]
-
-
 def grade_one(
-    path: Path, known: dict[str, Assignment], timeout: float
+    path: Path, known: dict[str, Assignment], sandbox: Sandbox, limits: Limits, slot: int = 0
 ) -> tuple[Outcome, Assignment | None]:
     label = str(path)
     try:
-        nb = nbformat.read(path, as_version=4)
-        nbformat.validate(nb)
+        nb = _read_notebook(path)
     except Exception as err:
         name = identify({}, path, known)
-        outcome = Outcome(label, name or "?", error=f"not a notebook ({type(err).__name__})")
+        outcome = Outcome(
+            label, name or "?", error=f"not a notebook ({type(err).__name__}: {str(err)[:120]})"
+        )
         return outcome, known.get(name)
     name = identify(nb, path, known)
     if name is None:
@@ -308,43 +159,120 @@ def grade_one(
             label, "?", error=f"cannot tell the assignment (known: {', '.join(known)})"
         ), None
     assignment = known[name]
-    findings = scan_notebook(nb)
-    protected = protected_paths() + [str(assignment.zip)]
-    records, problem, otter = run_guarded(nb, assignment, timeout, protected)
-    if problem is not None:
-        return Outcome(label, name, error=problem), assignment
-    points, notes = decide(assignment, records, findings)
+    notes = [f"code check: {f}" for f in scan_notebook(nb)]
     for q in assignment.auto:
-        if q in otter and otter[q] < points.get(q, 0.0):
-            notes.append(f"{q}: Otter's results.json says {otter[q]:g}, the lower count is kept")
-            points[q] = otter[q]
-    return Outcome(label, name, points, notes), assignment
+        names = {n for t in assignment.tests[q] for n in t.library}
+        notes += [
+            f"{q}: the notebook {f.message} (cell {f.cell}), the answer itself?"
+            for f in library_uses(nb, names)
+        ]
+    try:
+        verdict = judge(path, assignment, sandbox, limits, slot)
+    except Exception as err:  # the grader's own failure: this submission's row says so
+        return Outcome(
+            label, name, error=f"the grader failed: {type(err).__name__}: {err}"
+        ), assignment
+    outcome = Outcome(
+        label, name, verdict.points, verdict.notes + notes, verdict.error, verdict.details
+    )
+    return outcome, assignment
+
+
+def read_done(out: Path) -> dict[str, list[dict]]:
+    """The rows of every submission that an earlier run finished (its TOTAL row is there)."""
+    done: dict[str, list[dict]] = {}
+    try:
+        with open(out, newline="", encoding="utf-8") as fh:
+            reader = csv.DictReader(fh)
+            if tuple(reader.fieldnames or ()) != FIELDS:
+                return {}
+            for row in reader:
+                done.setdefault(row["submission"], []).append(row)
+    except (OSError, csv.Error, UnicodeDecodeError):
+        return {}
+    return {s: rows for s, rows in done.items() if rows[-1]["question"] == TOTAL}
+
+
+def write_rows(out: Path, rows: list[dict]) -> None:
+    from ..outputs import atomic_file
+
+    with atomic_file(out) as tmp_path, open(tmp_path, "w", newline="", encoding="utf-8") as fh:
+        w = csv.DictWriter(fh, fieldnames=FIELDS)
+        w.writeheader()
+        w.writerows(rows)
 
 
 def grade(
-    paths, out: Path | None, autograder_dir: Path, timeout: float, jobs: int = 1
+    paths,
+    out: Path | None,
+    autograder_dir: Path,
+    timeout: float,
+    jobs: int = 1,
+    sandbox: Sandbox | None = None,
+    resume: bool = False,
+    limits: Limits | None = None,
+    progress: bool = True,
 ) -> list[dict]:
-    """Grade every submission (``jobs`` at a time); write the CSV (when ``out``); return
-    its rows, in the order of the submissions."""
-    from concurrent.futures import ThreadPoolExecutor
+    """Grade every submission (``jobs`` at a time) in ``sandbox``; write the CSV as it
+    goes (when ``out``); return its rows, in the order of the submissions."""
+    from concurrent.futures import ThreadPoolExecutor, as_completed
 
     from tqdm.auto import tqdm
 
+    if sandbox is None:
+        from .sandbox import MISSING, find
+
+        sandbox = find()
+        if sandbox is None:
+            raise RuntimeError(MISSING)
+    limits = limits or Limits(wall=float(timeout), cpu=int(max(1, timeout)))
     known = load_assignments(autograder_dir)
     if not known:
         raise FileNotFoundError(f"no autograder zips in {autograder_dir}: run `make assign` first")
-    files = expand(paths)
-    with ThreadPoolExecutor(max_workers=max(1, int(jobs))) as pool:  # each one is a subprocess
-        graded = pool.map(lambda f: grade_one(f, known, timeout), files)
-        bar = tqdm(
-            graded, total=len(files), desc="grading", unit="submission", disable=len(files) < 2
-        )
-        rows = [row for outcome, assignment in bar for row in outcome.rows(assignment)]
-    if out is not None:
-        from ..outputs import atomic_file
+    files, problems = expand(paths)
+    for p in problems:
+        print(f"mqteach grade: {p}", file=sys.stderr)
+    labels = [str(f) for f in files]
+    results: dict[str, list[dict]] = {}
+    if resume and out is not None and Path(out).exists():
+        results = {s: r for s, r in read_done(Path(out)).items() if s in labels}
+        if results:
+            print(
+                f"mqteach grade: {len(results)} submissions already in {out}, skipped",
+                file=sys.stderr,
+            )
+    todo = [f for f in files if str(f) not in results]
+    lock = threading.Lock()
+    slots = list(range(max(1, int(jobs))))
 
-        with atomic_file(out) as tmp_path, open(tmp_path, "w", newline="", encoding="utf-8") as fh:
-            w = csv.DictWriter(fh, fieldnames=FIELDS)
-            w.writeheader()
-            w.writerows(rows)
-    return rows
+    def one(path: Path):
+        with lock:
+            slot = slots.pop()
+        try:
+            return grade_one(path, known, sandbox, limits, slot)
+        finally:
+            with lock:
+                slots.append(slot)
+
+    def flush() -> None:
+        if out is not None:
+            write_rows(Path(out), [row for s in labels if s in results for row in results[s]])
+
+    bar = tqdm(
+        total=len(files),
+        initial=len(results),
+        desc="grading",
+        unit="submission",
+        disable=not progress,
+    )
+    with ThreadPoolExecutor(max_workers=len(slots)) as pool:
+        futures = {pool.submit(one, f): f for f in todo}
+        for fut in as_completed(futures):
+            outcome, assignment = fut.result()
+            with lock:
+                results[str(futures[fut])] = outcome.rows(assignment)
+                flush()
+            bar.update(1)
+    bar.close()
+    flush()
+    return [row for s in labels if s in results for row in results[s]]

@@ -229,11 +229,14 @@ class Test:
     output: Output | None = None
     expected: Callable[..., Any] | None = None
     compare: Compare = field(default_factory=close)
-    check: Callable[[Case, Any, dict], "str | None"] | None = None
+    check: Callable[[Case, Any, dict], str | None] | None = None
     hint: str = ""
     seed: int = 0
     read: str | None = None
     answer: Any = None  # for ``read``: the accepted answer (compared with ``compare``)
+    # mqteach functions that are the answer (the library's own implementation of what
+    # the question asks): a notebook that uses one gets a NOTE for the instructor
+    library: tuple[str, ...] = ()
 
     def __post_init__(self):
         if (self.call is None) == (self.read is None):

@@ -1,0 +1,162 @@
+"""The judge on Gradescope: the zip's ``run_autograder`` calls :func:`main`.
+
+Gradescope's layout (its autograder specification): the zip unpacked in
+``/autograder/source`` (here: ``manifest.json``, ``hidden/*.py``, ``setup.sh``,
+``run_autograder``), the submission in ``/autograder/submission``, the result in
+``/autograder/results/results.json``. :func:`main` takes the root folder (tests pass a
+temporary one) and
+
+- makes the judge's files (``source/``, ``results/``) readable by root only;
+- grades the submission's notebook with the same judge as ``mqteach grade``: the runner
+  in bubblewrap when the container allows it, else (user namespaces unavailable, as on
+  most of Gradescope's images) as the unprivileged user ``nobody`` (:class:`Dropped`:
+  its own empty working folder, the same rlimits, every process of that user killed
+  afterwards), so that the hidden tests stay out of its reach;
+- writes Gradescope's ``results.json``: ``score``, and per question ``name``,
+  ``score``, ``max_score``, ``output`` (the first failing case's reason and hint),
+  ``visibility``; the static scan's notes go to a test visible to instructors only.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+
+from ..sandbox import NOBODY, Limits, NoSandbox, Sandbox, environment, package_dirs
+
+
+class Dropped(Sandbox):
+    """The runner as ``nobody`` (setpriv, no namespaces): for containers without userns."""
+
+    name = "unprivileged user (setpriv to nobody; no namespaces available)"
+
+    def command(self, files, argv, slot, limits: Limits = Limits()) -> list[str]:
+        uid = str(NOBODY)
+        drop = ["setpriv", f"--reuid={uid}", f"--regid={uid}", "--clear-groups"]
+        drop += ["--inh-caps=-all", "--bounding-set=-all", "--no-new-privs"]
+        return drop + limits.prlimit() + [sys.executable, *argv]
+
+    def host_env(self) -> dict[str, str]:
+        env = environment()
+        env["HOME"] = env["MPLCONFIGDIR"] = env["IPYTHONDIR"] = ""
+        env = {k: v for k, v in env.items() if v}
+        root = package_dirs()[0].parent
+        if "site-packages" not in str(root) and "dist-packages" not in str(root):
+            env["PYTHONPATH"] = str(root)
+        return env
+
+    def host_cwd(self, files) -> str:
+        work = Path(tempfile.mkdtemp(prefix="mqteach-run-"))
+        for name, src in files.items():
+            shutil.copyfile(src, work / name)
+            os.chmod(work / name, 0o644)
+        os.chown(work, NOBODY, NOBODY)
+        work.chmod(0o700)
+        return str(work)
+
+    def cleanup(self, proc, slot, cwd) -> None:
+        import psutil
+
+        for p in psutil.process_iter(["uids"]):
+            try:
+                if p.info["uids"] and p.info["uids"].real == NOBODY:
+                    p.kill()
+            except (psutil.Error, OSError):
+                pass
+        if cwd:
+            shutil.rmtree(cwd, ignore_errors=True)
+
+
+def choose_sandbox() -> Sandbox:
+    from ..sandbox import find
+
+    forced = os.environ.get("MQTEACH_GRADESCOPE_SANDBOX")
+    if forced == "dropped":
+        return Dropped()
+    if forced == "none":
+        return NoSandbox()
+    box = find()
+    if box is not None:
+        return box
+    return Dropped() if os.geteuid() == 0 else NoSandbox()
+
+
+def _notebook(submission: Path, assignment: str) -> Path | None:
+    found = sorted(submission.rglob("*.ipynb"))
+    found = [p for p in found if ".ipynb_checkpoints" not in p.parts]
+    for p in found:
+        if p.stem == assignment:
+            return p
+    return found[0] if found else None
+
+
+def results(outcome, assignment, sandbox_name: str) -> dict:
+    """Gradescope's results.json from the grade of one submission."""
+    tests, total = [], 0.0
+    if outcome.error is None:
+        for q in assignment.auto:
+            got = min(outcome.points.get(q, 0.0), assignment.possible(q))
+            total += got
+            tests.append(
+                {
+                    "name": q,
+                    "score": got,
+                    "max_score": assignment.possible(q),
+                    "output": outcome.details.get(q, "every case passed"),
+                    "visibility": "visible",
+                }
+            )
+    notes = list(outcome.notes) + [f"sandbox: {sandbox_name}"]
+    tests.append(
+        {
+            "name": "Notes for the instructor",
+            "score": 0,
+            "max_score": 0,
+            "output": "\n".join(notes),
+            "visibility": "hidden",
+        }
+    )
+    out = {"score": total, "tests": tests, "stdout_visibility": "hidden"}
+    if outcome.error is not None:
+        out["output"] = f"The notebook could not be graded: {outcome.error}"
+    return out
+
+
+def main(root: str | os.PathLike = "/autograder") -> int:
+    from ..grade import Outcome, grade_one
+    from ..judge import load_assignment
+
+    root = Path(root)
+    source, results_dir = root / "source", root / "results"
+    results_dir.mkdir(parents=True, exist_ok=True)
+    if os.geteuid() == 0:
+        for d in (source, results_dir):
+            os.chmod(d, 0o700)
+    assignment = load_assignment(source, manifest_path=source / "manifest.json")
+    box = choose_sandbox()
+    nb = _notebook(root / "submission", assignment.name)
+    if nb is None:
+        outcome = Outcome("submission", assignment.name, error="no notebook (.ipynb) was submitted")
+    else:
+        timeout = float(os.environ.get("MQTEACH_TIMEOUT", "900"))
+        limits = Limits(wall=timeout, cpu=int(timeout))
+        outcome, _ = grade_one(nb, {assignment.name: assignment}, box, limits)
+        if outcome.notebook == "?":  # a notebook of another name: grade it as this one
+            outcome.error = outcome.error if "not a notebook" in (outcome.error or "") else None
+            outcome, _ = grade_one(
+                _renamed(nb, assignment.name), {assignment.name: assignment}, box, limits
+            )
+    report = results(outcome, assignment, box.describe())
+    (results_dir / "results.json").write_text(json.dumps(report, indent=1), encoding="utf-8")
+    print(f"score {report['score']:g} ({box.describe()})")
+    return 0
+
+
+def _renamed(nb: Path, name: str) -> Path:
+    tmp = Path(tempfile.mkdtemp(prefix="mqteach-gs-")) / f"{name}.ipynb"
+    shutil.copyfile(nb, tmp)
+    return tmp
