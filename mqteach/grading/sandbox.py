@@ -226,7 +226,7 @@ class Bubblewrap(Sandbox):
             else "user namespace, uid 65534 inside)"
         )
 
-    def command(self, files, argv, slot, limits: Limits = Limits()) -> list[str]:
+    def command(self, files, argv, slot, limits: Limits) -> list[str]:
         cmd = [self.bwrap, "--die-with-parent", "--new-session", "--clearenv"]
         if self.as_root:
             cmd += ["--unshare-pid", "--unshare-net", "--unshare-ipc", "--unshare-uts"]
@@ -293,7 +293,7 @@ class Docker(Sandbox):
         self.name = f"{Path(exe).name} (image {image})"
         self._names: dict[int, str] = {}
 
-    def command(self, files, argv, slot, limits: Limits = Limits()) -> list[str]:
+    def command(self, files, argv, slot, limits: Limits) -> list[str]:
         name = f"mqteach-grade-{os.getpid()}-{slot}-{time.monotonic_ns()}"
         self._names[slot] = name
         cmd = [self.exe, "run", "--rm", "-i", "--name", name, "--network", "none"]
@@ -331,7 +331,7 @@ class NoSandbox(Sandbox):
         "and your processes; only its CPU, memory, file-size and time limits apply"
     )
 
-    def command(self, files, argv, slot, limits: Limits = Limits()) -> list[str]:
+    def command(self, files, argv, slot, limits: Limits) -> list[str]:
         return limits.prlimit() + [sys.executable, *argv]
 
     def host_env(self) -> dict[str, str]:
@@ -356,7 +356,7 @@ class NoSandbox(Sandbox):
 def _bwrap_works(exe: str) -> bool:
     try:
         probe = Bubblewrap(exe)
-        cmd = probe.command({}, ["-c", "pass"], 0)
+        cmd = probe.command({}, ["-c", "pass"], 0, Limits())
         return (
             subprocess.run(cmd, capture_output=True, timeout=60, env=environment()).returncode == 0
         )

@@ -34,7 +34,7 @@ class Dropped(Sandbox):
 
     name = "unprivileged user (setpriv to nobody; no namespaces available)"
 
-    def command(self, files, argv, slot, limits: Limits = Limits()) -> list[str]:
+    def command(self, files, argv, slot, limits: Limits) -> list[str]:
         uid = str(NOBODY)
         drop = ["setpriv", f"--reuid={uid}", f"--regid={uid}", "--clear-groups"]
         drop += ["--inh-caps=-all", "--bounding-set=-all", "--no-new-privs"]
