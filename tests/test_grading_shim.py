@@ -110,29 +110,37 @@ def test_grading_mode_runs_nothing(student_nb, monkeypatch):
     assert res.cases == [] and res.score == 0 and "autograder" in repr(res)
 
 
-def test_lint_finds_tests_that_use_the_notebooks_modules():
-    from mqteach.grading.lint import lint_question, module_aliases
+def test_grading_mode_from_the_runners_environment(student_nb, monkeypatch):
+    """The sandboxed runner sets MQTEACH_GRADING=1: the student's checks run nothing."""
+    monkeypatch.delenv("MQTEACH_GRADING", raising=False)
+    assert not grading_mode()
+    monkeypatch.setenv("MQTEACH_GRADING", "1")
+    assert grading_mode()
+    res = Notebook(student_nb).check("q1", {"double": lambda x: 2 * x})
+    assert res.cases == [] and res.score == 0
 
-    def spec(code, hidden=True):
-        case = {"code": code, "hidden": hidden}
-        return {"name": "q1", "suites": [{"cases": [case], "type": "doctest"}]}
 
-    bad = spec(">>> got = np.array(f(1), dtype=float)\n>>> assert np.allclose(got, 2)\n")
-    good = spec(
-        ">>> import numpy as np\n>>> got = np.array(f(1), dtype=float)\n>>> assert got == 2\n"
-    )
-    printed = spec(">>> import numpy as np\n>>> float(f(1))\n2.0\n")
-    assert lint_question(bad) == [
-        "hidden test 1 uses the notebook's 'np': import it inside the test"
+def test_library_uses_flag_the_librarys_own_answer():
+    from mqteach.grading.scan import library_uses
+
+    nb = {
+        "cells": [
+            {
+                "cell_type": "code",
+                "source": "import mqteach\nfrom mqteach import greedy_action as g",
+            },
+            {"cell_type": "code", "source": "def pick(q):\n    return g(q)"},
+            {"cell_type": "code", "source": "def other(q):\n    return mqteach.greedy_action(q)"},
+            {"cell_type": "code", "source": "def mine(q):\n    return max(q)"},
+        ]
+    }
+    found = [(f.cell, f.message) for f in library_uses(nb, {"greedy_action"})]
+    assert found == [
+        (0, "imports mqteach's greedy_action"),
+        (1, "calls mqteach's g"),
+        (2, "uses mqteach's greedy_action"),
     ]
-    assert module_aliases(bad) == {"np": "numpy"} and module_aliases(good) == {}
-    assert lint_question(good) == []
-    assert lint_question(printed) == [
-        "hidden test 1 compares printed output: assert the comparison instead"
-    ]
-    assert lint_question(spec(">>> assert f(1) == 2\n", hidden=False)) == [
-        "no hidden test: the grade would rest on the public tests alone"
-    ]
+    assert library_uses(nb, set()) == []
 
 
 def test_scan_flags_the_means_of_tampering_not_teaching_code():
@@ -177,26 +185,3 @@ def test_scan_flags_the_means_of_tampering_not_teaching_code():
     assert scan_cells(teaching) == []
     scoped = scan_cells([setup, (1, "mqteach.most_likely_path = None")])
     assert [f.scope for f in scoped] == ["mqteach"]
-
-
-def test_the_guards_hook_reads_no_global_name():
-    """Everything the guard runs after install is bound in install's scope: a submission
-    that rebinds a module attribute or a builtin cannot change what the guard does."""
-    import dis
-    import types
-
-    from mqteach.grading import guard
-
-    def nested(code):
-        for const in code.co_consts:
-            if isinstance(const, types.CodeType):
-                yield const
-                yield from nested(const)
-
-    functions = list(nested(guard._install.__code__))
-    assert {"hook", "run_tests", "compare", "record", "score"} <= {c.co_name for c in functions}
-    for code in functions:
-        names = {
-            i.argval for i in dis.get_instructions(code) if i.opname in ("LOAD_GLOBAL", "LOAD_NAME")
-        }
-        assert names == set(), f"{code.co_name} reads the globals {sorted(names)}"

@@ -172,8 +172,9 @@ def grade_one(
         return Outcome(
             label, name, error=f"the grader failed: {type(err).__name__}: {err}"
         ), assignment
+    lost = [f"{q} lost points: {why}" for q, why in verdict.details.items()]
     outcome = Outcome(
-        label, name, verdict.points, verdict.notes + notes, verdict.error, verdict.details
+        label, name, verdict.points, lost + verdict.notes + notes, verdict.error, verdict.details
     )
     return outcome, assignment
 
