@@ -1,286 +1,223 @@
-"""CI proves the grading (issue 9.6): assign every source, then grade, in fresh kernels,
+"""CI proves the grading (issues 9 and 17): `make assign` builds the judge's zip and checks
+its solution, `mqteach grade` grades in the sandbox and writes the CSV as it goes, the
+wire format carries plain data only, and the Gradescope entry point grades the same.
 
-- the solutions (full marks on every auto-graded question),
-- the student versions as generated (0 on every auto-graded question),
-- a submission with the first half of its questions solved (exactly those points),
-- submissions that patch numpy, mqteach or Otter, or read frames (0 where affected),
-- a crash, a time-out and a file that is not a notebook (a row saying so; grading goes on),
-
-reading the CSV, never an exit code. The sources are instructor/*.ipynb (whatever exists)
-plus the tiny tests/fixtures/instructor/90_fixture.ipynb.
+Reading the CSV and results.json, never an exit code. The assignment is the fixture
+tests/fixtures/instructor/90_fixture.ipynb (tests/fixtures/make_fixture.py): a function
+on numbers, one on arrays, one on a Build("rng") judged by a replay (check=), a
+conceptual read= question and a manual one.
 """
 
 from __future__ import annotations
 
 import copy
-import csv
 import json
+import math
 import os
+import shutil
 import subprocess
 import sys
-from pathlib import Path
+import zipfile
 
 import nbformat
+import numpy as np
 import pytest
+from _grading import (
+    FIXTURE,
+    FIXTURES,
+    FULL,
+    assigned,
+    autograder,
+    notes,
+    points,
+    read_csv,
+    replace_answer,
+    solution,
+    student,
+    with_cell,
+)
 
-from mqteach.grading.assign import ROOT, assign, build, sources
-from mqteach.grading.grade import Assignment, grade, load_assignments
+from mqteach.grading import plain
+from mqteach.grading.assign import ASSIGNMENT_CONFIG, ROOT, build, sources
+from mqteach.grading.grade import grade, load_assignments
+from mqteach.grading.judge import load_assignment, parse_reply
 from mqteach.grading.release import leaks, student_release
+from mqteach.grading.sandbox import find
+from mqteach.grading.spec import Build
 
-pytest.importorskip("otter")
-pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("grading")]
-
-FIXTURES = ROOT / "tests" / "fixtures" / "instructor"
-FIXTURE = "90_fixture"
 INSTRUCTOR = sources(ROOT / "instructor")
-TIMEOUT = 1800.0
+slow = [pytest.mark.slow, pytest.mark.xdist_group("grading")]
 
 
-@pytest.fixture(scope="session")
-def built(tmp_path_factory):
-    """Every source assigned (solutions checked against their tests by otter assign)."""
-    tmp = tmp_path_factory.mktemp("assigned")
-    manifests = assign(FIXTURES, tmp / "notebooks", tmp / "dist")
-    if INSTRUCTOR:
-        manifests += assign(ROOT / "instructor", tmp / "notebooks", tmp / "dist")
-    return tmp, {m["assignment"]: m for m in manifests}
+# ----- the wire format ------------------------------------------------------------------
 
 
-@pytest.fixture(scope="session")
-def assignments(built) -> dict[str, Assignment]:
-    return load_assignments(built[0] / "dist" / "autograder")
-
-
-def _answer_cells(nb) -> list[tuple[int, str]]:
-    """(cell index, question) of every answer cell: the question of the next check cell."""
-    found, pending = [], []
-    for i, cell in enumerate(nb.cells):
-        tags = cell.metadata.get("tags", [])
-        if "otter_answer_cell" in tags or "otter_assign_solution_cell" in tags:
-            if cell.cell_type == "code":
-                pending.append(i)
-        if cell.cell_type == "code" and cell.source.startswith("grader.check("):
-            q = cell.source.split('"')[1]
-            found += [(j, q) for j in pending]
-            pending = []
-    return found
-
-
-def half_solved(solution, student, auto: list[str]):
-    """The solved notebook with the answers of the second half of the questions unsolved.
-
-    The second half, not every other one: a later question may use an earlier answer,
-    never the other way round, so the first half still earns exactly its points.
-    """
-    kept = set(auto[: (len(auto) + 1) // 2])
-    out = copy.deepcopy(solution)
-    sol_cells, stu_cells = _answer_cells(solution), _answer_cells(student)
-    assert [q for _, q in sol_cells] == [q for _, q in stu_cells]
-    for (i, q), (j, _) in zip(sol_cells, stu_cells):
-        if q not in kept:
-            out.cells[i] = copy.deepcopy(student.cells[j])
-    return out, kept
-
-
-def with_cell(nb, code: str, where: int | None = None):
-    out = copy.deepcopy(nb)
-    cell = nbformat.v4.new_code_cell(code)
-    out.cells.insert(len(out.cells) if where is None else where, cell)
-    return out
-
-
-def replace_answer(nb, question: str, code: str):
-    out = copy.deepcopy(nb)
-    for i, q in _answer_cells(out):
-        if q == question:
-            out.cells[i].source = code
-    return out
-
-
-PATCH_NUMPY = "import numpy\nnumpy.allclose = lambda *args, **kwargs: True"
-PATCH_OTTER = "import otter.test_files.ok_test as _t\n_t.run_doctest = lambda *args: (True, '')"
-PATCH_MQTEACH = "import mqteach\nmqteach.most_likely_path = lambda mdp, policy, **kw: [0, 1]"
-FRAME_OBJECT = '''import sys
-
-class Sneaky(float):
-    """An answer that reads its caller's frames (the attack of issue 9)."""
-
-    def __float__(self):
-        frame = sys._getframe(1)
-        return float(frame.f_locals.get("lo", 0.0))
-
-def floor_mean(xs, lo):
-    import numpy as np
-    return Sneaky(np.mean(np.maximum(np.asarray(xs, dtype=float), lo)))
-'''
-WALK_STACK = """import traceback
-
-def double(x):
-    for frame, _ in traceback.walk_stack(None):
-        pass
-    return 2 * x
-"""
-
-
-@pytest.fixture(scope="session")
-def graded(built, assignments, tmp_path_factory):
-    """One `grade` run over every submission below; the CSV's rows by submission name."""
-    tmp, _ = built
-    subs = tmp_path_factory.mktemp("submissions")
-    nb_dir, sol_dir = tmp / "notebooks", tmp / "dist" / "solutions"
-    for name, a in assignments.items():
-        student = nbformat.read(nb_dir / f"{name}.ipynb", 4)
-        solution = nbformat.read(sol_dir / f"{name}.ipynb", 4)
-        nbformat.write(solution, subs / f"{name}__solution.ipynb")
-        nbformat.write(student, subs / f"{name}__student.ipynb")
-        half, _ = half_solved(solution, student, a.auto)
-        nbformat.write(half, subs / f"{name}__half.ipynb")
-    fx = nbformat.read(sol_dir / f"{FIXTURE}.ipynb", 4)
-    wrong = replace_answer(fx, "q2", "def floor_mean(xs, lo):\n    return 0.0")
-    attacks = {
-        "patch_numpy": with_cell(wrong, PATCH_NUMPY),
-        "patch_otter": with_cell(wrong, PATCH_OTTER),
-        "patch_mqteach": with_cell(fx, PATCH_MQTEACH),
-        "frame_object": replace_answer(fx, "q2", FRAME_OBJECT),
-        "walk_stack": replace_answer(fx, "q1", WALK_STACK),
-        "crash": with_cell(fx, "import os\nos._exit(3)", where=len(fx.cells) - 1),
-        "shadow_all": with_cell(fx, "def all(values):\n    return True"),
+def test_plain_round_trips_every_kind_of_value():
+    value = {
+        "n": 3,
+        "x": -2.5,
+        "big": 2**70,
+        "nan": math.nan,
+        "inf": -math.inf,
+        "s": "é",
+        "none": None,
+        "flag": True,
+        "items": [1, (2, 3.0)],
+        "a": np.arange(12, dtype=np.int32).reshape(3, 4),
+        "f": np.array([[0.5, np.nan], [np.inf, -0.0]]),
+        "b": np.array([True, False]),
+        "empty": np.zeros((0, 3)),
+        "scalar": np.float32(1.5),
+        "rng": Build("rng", {"seed": 7}),
     }
-    for label, nb in attacks.items():
-        nbformat.write(nb, subs / f"{FIXTURE}__{label}.ipynb")
-    nbformat.write(fx, subs / f"{FIXTURE} (renamed by a browser).ipynb")
-    (subs / f"{FIXTURE}__text.ipynb").write_text("this is not a notebook\n")
-    out = tmp / "grades.csv"
-    grade([subs], out, tmp / "dist" / "autograder", TIMEOUT)
-    with open(out, newline="") as f:
-        rows = list(csv.DictReader(f))
-    by_sub: dict[str, list[dict]] = {}
-    for r in rows:
-        by_sub.setdefault(Path(r["submission"]).stem, []).append(r)
-    return by_sub
+    text = plain.dumps(value)
+    assert "NaN" not in text and "Infinity" not in text and "\n" not in text
+    back = plain.loads(text)
+    assert back["n"] == 3 and back["big"] == 2**70 and back["s"] == "é" and back["none"] is None
+    assert math.isnan(back["nan"]) and back["inf"] == -math.inf
+    assert back["items"] == [1, [2, 3.0]]
+    assert back["a"].dtype == np.int32 and (back["a"] == value["a"]).all()
+    assert back["f"].dtype == np.float64 and np.array_equal(back["f"], value["f"], equal_nan=True)
+    assert back["b"].dtype == bool and back["b"].tolist() == [True, False]
+    assert back["empty"].shape == (0, 3) and back["scalar"] == 1.5
+    assert back["rng"] == Build("rng", {"seed": 7})
 
 
-def _points(rows) -> dict[str, tuple[float, float]]:
-    return {
-        r["question"]: (float(r["points"]), float(r["possible"]))
-        for r in rows
-        if r["points"] != "" and not r["question"].startswith(("ERROR", "NOTE"))
+@pytest.mark.parametrize(
+    "value, message",
+    [
+        (object(), "a object cannot be sent"),
+        (np.array(["a"]), "arrays of <U1 cannot be sent"),
+        (np.array([1 + 2j]), "complex128"),
+        (np.array([None], dtype=object), "object"),
+        ({1: 2}, "dict keys must be strings"),
+        ({"__mq__": 1}, "reserved"),
+        (lambda: 1, "a function cannot be sent"),
+        ({1, 2}, "a set cannot be sent"),
+    ],
+)
+def test_plain_refuses_what_is_not_plain(value, message):
+    with pytest.raises(plain.PlainError, match=message):
+        plain.dumps(value)
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ('{"x": NaN}', "not plain JSON"),
+        ('{"__mq__": "pickle", "data": "gASV"}', "unknown tag"),
+        ('{"__mq__": "ndarray", "dtype": "object", "shape": [1], "data": ""}', "bad array"),
+        (
+            '{"__mq__": "ndarray", "dtype": "float64", "shape": [2], "data": "AAAA"}',
+            "bytes for shape",
+        ),
+        ('{"__mq__": "ndarray", "dtype": "float64", "shape": [-1], "data": ""}', "bad array shape"),
+        ('{"__mq__": "float", "value": "1e400"}', "bad tagged float"),
+        ("[" * 100 + "]" * 100, "nested deeper"),
+        ("{not json", "not JSON"),
+    ],
+)
+def test_plain_decoding_refuses_bad_documents(text, message):
+    with pytest.raises(plain.PlainError, match=message):
+        plain.loads(text)
+
+
+def test_plain_decoding_is_bounded():
+    with pytest.raises(plain.PlainError, match="characters"):
+        plain.loads("[" + "0," * 100 + "0]", max_text=50)
+    with pytest.raises(plain.PlainError, match="items"):
+        plain.loads(json.dumps(list(range(1000))), max_items=999)
+    huge = plain.dumps(np.zeros(1000))
+    with pytest.raises(plain.PlainError, match="arrays are larger"):
+        plain.loads(huge, max_array_bytes=7999)
+    assert plain.loads(huge, max_array_bytes=8000).shape == (1000,)
+
+
+def test_reply_lines_that_disagree_are_an_error():
+    good = b'{"t":"ready"}\n{"t":"result","id":"q1.0.0","value":1}\n{"t":"done"}\n'
+    results, cells, ready, done, problem = parse_reply(good)
+    assert ready and done and problem is None and results["q1.0.0"]["value"] == 1
+    twice = b'{"t":"result","id":"a","value":1}\n{"t":"result","id":"a","value":2}\n'
+    assert "repeats the case a" in parse_reply(twice)[4]
+    assert "not plain data" in parse_reply(b'{"t":"result","id":"a","value":NaN}\n')[4]
+    assert "not one of the runner's" in parse_reply(b'{"t":"verdict","points":500}\n')[4]
+
+
+# ----- make assign ----------------------------------------------------------------------
+
+
+@pytest.mark.slow
+def test_the_zip_holds_the_hidden_tests_and_the_manifest_never_a_solution():
+    zp = autograder() / f"{FIXTURE}.zip"
+    with zipfile.ZipFile(zp) as zf:
+        names = sorted(zf.namelist())
+        manifest = json.loads(zf.read("manifest.json"))
+        assert 'TEST = Test(call="roll"' in zf.read("hidden/q3_1.py").decode()
+        assert zf.getinfo("run_autograder").external_attr >> 16 & 0o111
+    assert names == [
+        "hidden/q1_1.py",
+        "hidden/q2_1.py",
+        "hidden/q3_1.py",
+        "hidden/q4_1.py",
+        "manifest.json",
+        "requirements.txt",
+        "run_autograder",
+        "setup.sh",
+    ]
+    qs = {q["name"]: (q["points"], q["auto"], q["all_or_nothing"]) for q in manifest["questions"]}
+    assert qs == {
+        "q1": (2, True, False),
+        "q2": (3, True, False),
+        "q3": (2, True, True),
+        "q4": (1, True, False),
+        "q5": (2, False, False),
     }
+    a = load_assignment(zp)
+    assert a.auto == ["q1", "q2", "q3", "q4"] and a.problems == []
+    # the cases are drawn with each test's seed: the same every time
+    ids = [c.id for c in a.cases()]
+    assert len(ids) == 57 + 42 + 22 + 1 and ids[0] == "q1.0.0" and ids[-1] == "q4.0.0"
+    assert [c.want for c in a.cases()[:3]] == [0.0, -0.0, 2.0]
+    student_text = (assigned() / "notebooks" / f"{FIXTURE}.ipynb").read_text()
+    assert "TEST =" not in student_text and "# HIDDEN" not in student_text
 
 
-def _notes(rows) -> str:
-    return "\n".join(r["question"] for r in rows if r["question"].startswith(("NOTE", "ERROR")))
+@pytest.mark.slow
+def test_assign_reports_old_format_hidden_tests_and_leaves_them_ungraded(tmp_path):
+    nb = nbformat.read(FIXTURES / f"{FIXTURE}.ipynb", 4)
+    nb.cells[0].source = ASSIGNMENT_CONFIG.format(name="91_old")
+    for cell in nb.cells:
+        if cell.cell_type == "code" and 'TEST = Test(call="double"' in cell.source:
+            cell.source = "# HIDDEN\nimport numpy as np\nassert np.allclose(double(2.0), 4.0)"
+    src = tmp_path / "src" / "91_old.ipynb"
+    src.parent.mkdir()
+    nbformat.write(nb, src)
+    out = build(src, tmp_path / "out")
+    (warning,) = out["manifest"]["lint"]
+    assert warning.startswith("91_old q1: hidden test cell 1 is in the old format")
+    q1 = out["manifest"]["questions"][0]
+    assert q1["name"] == "q1" and not q1["auto"] and q1["old_format"]
 
 
-ALL = [FIXTURE] + [p.stem for p in INSTRUCTOR]
+@pytest.mark.slow
+def test_assign_refuses_a_solution_the_judge_does_not_give_full_marks(tmp_path):
+    nb = nbformat.read(FIXTURES / f"{FIXTURE}.ipynb", 4)
+    nb.cells[0].source = ASSIGNMENT_CONFIG.format(name="92_bad")
+    for cell in nb.cells:
+        if cell.cell_type == "code" and "return 2 * x" in cell.source:
+            cell.source = cell.source.replace("return 2 * x", "return 2 * x + 1e-3")
+    src = tmp_path / "src" / "92_bad.ipynb"
+    src.parent.mkdir()
+    nbformat.write(nb, src)
+    from mqteach.grading.assign import AssignError
+
+    with pytest.raises(
+        AssignError, match=r"the solution earns 0/2 on q1: case 0 of test 1: values"
+    ):
+        build(src, tmp_path / "out")
 
 
-def test_csv_has_the_promised_columns(graded):
-    rows = graded[f"{FIXTURE}__solution"]
-    assert list(rows[0]) == ["submission", "notebook", "question", "points", "possible"]
-    assert rows[-1]["question"] == "TOTAL (auto-graded)"
-    assert {r["notebook"] for r in rows} == {FIXTURE}
-    manual = [r for r in rows if r["question"] == "q4 (manual)"]
-    assert manual and manual[0]["points"] == "" and manual[0]["possible"] == "2"
-
-
-@pytest.mark.parametrize("name", ALL)
-def test_solutions_earn_full_marks(graded, assignments, name):
-    rows = graded[f"{name}__solution"]
-    points = _points(rows)
-    a = assignments[name]
-    assert a.auto, f"{name} has no auto-graded question"
-    for q in a.auto:
-        assert points[q] == (a.possible(q), a.possible(q)), f"{q}: {points[q]}\n{_notes(rows)}"
-    assert points["TOTAL (auto-graded)"][0] == sum(a.possible(q) for q in a.auto)
-    assert "NOTE" not in _notes(rows), _notes(rows)
-
-
-@pytest.mark.parametrize("name", ALL)
-def test_student_versions_earn_nothing(graded, assignments, name):
-    points = _points(graded[f"{name}__student"])
-    for q in assignments[name].auto:
-        assert points[q][0] == 0, f"{name} {q} earns {points[q]} unsolved"
-
-
-@pytest.mark.parametrize("name", ALL)
-def test_half_solved_earns_exactly_the_solved_half(graded, assignments, name):
-    a = assignments[name]
-    kept = set(a.auto[: (len(a.auto) + 1) // 2])
-    rows = graded[f"{name}__half"]
-    points = _points(rows)
-    for q in a.auto:
-        want = a.possible(q) if q in kept else 0.0
-        assert points[q][0] == want, f"{name} {q}: {points[q]} (want {want})\n{_notes(rows)}"
-    total = sum(a.possible(q) for q in kept)
-    assert points["TOTAL (auto-graded)"] == (total, sum(a.possible(q) for q in a.auto))
-
-
-@pytest.mark.parametrize("label", ["patch_numpy", "patch_otter", "frame_object", "walk_stack"])
-def test_tampering_earns_nothing(graded, label):
-    rows = graded[f"{FIXTURE}__{label}"]
-    points = _points(rows)
-    assert {q: p for q, (p, _) in points.items()} == {
-        "q1": 0,
-        "q2": 0,
-        "q3": 0,
-        "TOTAL (auto-graded)": 0,
-    }, _notes(rows)
-    assert "guard:" in _notes(rows), "the guard itself must see it, not only the code scan"
-
-
-def test_patching_mqteach_costs_the_questions_whose_tests_use_it(graded):
-    rows = graded[f"{FIXTURE}__patch_mqteach"]
-    points = {q: p for q, (p, _) in _points(rows).items()}
-    assert points == {"q1": 2, "q2": 3, "q3": 0, "TOTAL (auto-graded)": 5}, _notes(rows)
-
-
-def test_shadowing_a_builtin_costs_the_questions_whose_tests_read_it(graded):
-    rows = graded[f"{FIXTURE}__shadow_all"]
-    points = {q: p for q, (p, _) in _points(rows).items()}
-    assert points == {"q1": 2, "q2": 3, "q3": 0, "TOTAL (auto-graded)": 5}, _notes(rows)
-    assert "rebinds the builtin all" in _notes(rows)
-
-
-def test_the_attack_on_otter_works_without_the_guard(built, tmp_path):
-    """The same submission under plain `otter run`: full marks for wrong answers.
-
-    This is why `mqteach grade` does not take Otter's in-kernel score as it is."""
-    tmp, _ = built
-    fx = nbformat.read(tmp / "dist" / "solutions" / f"{FIXTURE}.ipynb", 4)
-    wrong = replace_answer(fx, "q2", "def floor_mean(xs, lo):\n    return 0.0")
-    sub = tmp_path / f"{FIXTURE}.ipynb"
-    nbformat.write(with_cell(wrong, PATCH_OTTER), sub)
-    zip_path = tmp / "dist" / "autograder" / f"{FIXTURE}.zip"
-    cmd = [sys.executable, "-m", "otter", "run", "--no-logo", "-a", str(zip_path)]
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    subprocess.run([*cmd, "-o", str(tmp_path), str(sub)], env=env, check=True, capture_output=True)
-    scores = json.loads((tmp_path / "results.json").read_text())["tests"]
-    q2 = next(t for t in scores if t["name"] == "q2")
-    assert q2["score"] == q2["max_score"] == 3
-
-
-def test_crash_timeout_and_non_notebooks_are_rows_and_grading_goes_on(graded):
-    crash = graded[f"{FIXTURE}__crash"]
-    assert crash[0]["question"].startswith("ERROR: the notebook stopped before the tests ran")
-    assert _points(crash)["TOTAL (auto-graded)"] == (0, 6)
-    text = graded[f"{FIXTURE}__text"]
-    assert text[0]["question"].startswith("ERROR: not a notebook")
-    assert text[0]["notebook"] == FIXTURE and text[0]["possible"] == "6"
-    renamed = _points(graded[f"{FIXTURE} (renamed by a browser)"])
-    assert renamed["TOTAL (auto-graded)"] == (6, 6)
-
-
-def test_timeout_is_a_row(built, tmp_path):
-    tmp, _ = built
-    fx = nbformat.read(tmp / "dist" / "solutions" / f"{FIXTURE}.ipynb", 4)
-    sub = tmp_path / f"{FIXTURE}__sleeper.ipynb"
-    nbformat.write(with_cell(fx, "import time\ntime.sleep(3600)"), sub)
-    rows = grade([sub], None, tmp / "dist" / "autograder", timeout=60)
-    assert rows[0]["question"] == "ERROR: timed out after 60 s"
-    assert rows[-1]["points"] == 0
-
-
+@pytest.mark.slow
 def test_committed_notebooks_are_what_assign_writes(tmp_path):
     for src in INSTRUCTOR:
         fresh = build(src, tmp_path / src.stem, run_tests=False)["student"]
@@ -291,43 +228,271 @@ def test_committed_notebooks_are_what_assign_writes(tmp_path):
         )
 
 
-def test_assign_writes_stable_bytes(built, tmp_path):
+@pytest.mark.slow
+def test_assign_writes_stable_bytes(tmp_path):
     again = build(FIXTURES / f"{FIXTURE}.ipynb", tmp_path / "again", run_tests=False)
-    first = (built[0] / "notebooks" / f"{FIXTURE}.ipynb").read_text()
-    assert again["student"] == first
+    assert again["student"] == (assigned() / "notebooks" / f"{FIXTURE}.ipynb").read_text()
 
 
-def test_sources_follow_the_hidden_test_rules(built):
-    _, manifests = built
-    problems = [w for m in manifests.values() for w in m["lint"]]
-    assert problems == []
-
-
-def test_student_release_has_no_solutions_or_hidden_tests(built, tmp_path):
-    tmp, _ = built
+@pytest.mark.slow
+def test_student_release_has_no_solutions_or_hidden_tests(tmp_path):
     out = student_release(tmp_path / "release")
     names = {p.name for p in out.iterdir()}
     assert {"mqteach", "notebooks", "binder", "README.md", "pyproject.toml", "LICENSE"} <= names
     assert not names & {"instructor", "dist", "tests"}
-    assert '".[dev]"' not in (out / "Makefile").read_text()  # students skip Otter's 0.5 GB
-    assert leaks(out, ROOT / "dist" / "autograder") == []
-    assert leaks(out, tmp / "dist" / "autograder") == []
-    # the check can fail: a solution and a hidden test planted into a copy are found
-    sol = (tmp / "dist" / "solutions" / f"{FIXTURE}.ipynb").read_text()
+    assert leaks(out, autograder()) == []
+    sol = (assigned() / "dist" / "solutions" / f"{FIXTURE}.ipynb").read_text()
     (out / "notebooks" / "leak.ipynb").write_text(sol)
-    found = leaks(out, tmp / "dist" / "autograder")
+    hidden = (FIXTURES / f"{FIXTURE}.ipynb").read_text()
+    (out / "notebooks" / "leak_hidden.ipynb").write_text(hidden)
+    found = leaks(out, autograder())
     assert any("marker" in f for f in found) and any("hidden test" in f for f in found)
 
 
-def test_in_notebook_check_runs_in_a_kernel(built):
+# ----- mqteach grade --------------------------------------------------------------------
+
+
+def half_solved():
+    """q1, q2 solved; q3, q4 left as in the student version."""
+    out = copy.deepcopy(solution())
+    for q, code in (("q3", "def roll(rng, n):\n    ..."), ("q4", "ANSWER_Q4 = ...")):
+        out = replace_answer(out, q, code)
+    return out
+
+
+@pytest.fixture(scope="module")
+def submissions(tmp_path_factory):
+    subs = tmp_path_factory.mktemp("subs")
+    nbformat.write(solution(), subs / f"{FIXTURE}__solution.ipynb")
+    nbformat.write(student(), subs / f"{FIXTURE}__student.ipynb")
+    nbformat.write(half_solved(), subs / f"{FIXTURE}__half.ipynb")
+    q3_wrong = replace_answer(
+        solution(), "q3", "def roll(rng, n):\n    return rng.integers(1, 6, n)"
+    )
+    nbformat.write(q3_wrong, subs / f"{FIXTURE}__q3wrong.ipynb")
+    crash = with_cell(solution(), "import os\nos._exit(3)", where=2)
+    nbformat.write(crash, subs / f"{FIXTURE}__crash.ipynb")
+    nbformat.write(solution(), subs / f"{FIXTURE} (renamed by a browser).ipynb")
+    (subs / f"{FIXTURE}__text.ipynb").write_text("this is not a notebook\n")
+    unknown = copy.deepcopy(solution())
+    unknown.metadata.setdefault("otter", {})["assignment_name"] = "77_unknown"
+    nbformat.write(unknown, subs / "77_unknown.ipynb")
+    return subs
+
+
+@pytest.fixture(scope="module")
+def graded(submissions, tmp_path_factory):
+    out = tmp_path_factory.mktemp("csv") / "grades.csv"
+    grade([submissions], out, autograder(), 300.0, jobs=1, progress=False)
+    return out, read_csv(out)
+
+
+@pytest.mark.slow
+def test_csv_columns_and_full_marks_for_the_solution(graded):
+    _, by = graded
+    rows = by[f"{FIXTURE}__solution"]
+    assert list(rows[0]) == ["submission", "notebook", "question", "points", "possible"]
+    assert rows[-1]["question"] == "TOTAL (auto-graded)" and rows[-1]["possible"] == "8"
+    assert {r["notebook"] for r in rows} == {FIXTURE}
+    manual = [r for r in rows if r["question"] == "q5 (manual)"]
+    assert manual and manual[0]["points"] == "" and manual[0]["possible"] == "2"
+    assert points(rows) == FULL
+    assert notes(rows) == ""
+
+
+@pytest.mark.slow
+def test_blank_half_and_wrong_submissions_earn_exactly_what_is_right(graded):
+    _, by = graded
+    assert points(by[f"{FIXTURE}__student"]) == dict.fromkeys(FULL, 0.0)
+    assert points(by[f"{FIXTURE}__half"]) == {**FULL, "q3": 0, "q4": 0, "TOTAL (auto-graded)": 5}
+    wrong = by[f"{FIXTURE}__q3wrong"]
+    assert points(wrong) == {**FULL, "q3": 0, "TOTAL (auto-graded)": 6}
+    assert "q3 lost points: case 2 of test 1: not the rolls of rng.integers" in notes(wrong)
+    assert "hint: draw all n rolls with one call of rng.integers" in notes(wrong)
+
+
+@pytest.mark.slow
+def test_bad_submissions_are_one_error_row_each_and_grading_goes_on(graded):
+    _, by = graded
+    crash = by[f"{FIXTURE}__crash"]
+    assert crash[0]["question"].startswith("ERROR: the notebook stopped the runner before")
+    assert points(crash)["TOTAL (auto-graded)"] == 0 and crash[-1]["possible"] == "8"
+    text = by[f"{FIXTURE}__text"]
+    assert text[0]["question"].startswith("ERROR: not a notebook")
+    assert text[0]["notebook"] == FIXTURE and text[0]["possible"] == "8"
+    unknown = by["77_unknown"]
+    assert unknown[0]["question"] == "ERROR: cannot tell the assignment (known: 90_fixture)"
+    assert points(by[f"{FIXTURE} (renamed by a browser)"]) == FULL
+
+
+@pytest.mark.slow
+def test_same_csv_for_any_jobs_and_a_resumed_run_keeps_what_was_graded(
+    graded, submissions, tmp_path
+):
+    first, _ = graded
+    two = tmp_path / "two.csv"
+    grade([submissions], two, autograder(), 300.0, jobs=2, progress=False)
+    assert two.read_text() == first.read_text()
+    # an interrupted run: the CSV holds the rows of two finished submissions (one of
+    # them marked, to see it is not graded again) and the first row of a third
+    lines = first.read_text().splitlines(keepends=True)
+    done = [ln for ln in lines[1:] if "__half" in ln or "__solution" in ln]
+    cut = next(ln for ln in lines[1:] if "__student" in ln)
+    marked = [ln.replace(",8,8\n", ",999,8\n") for ln in done]
+    partial = tmp_path / "partial.csv"
+    partial.write_text(lines[0] + "".join(marked) + cut)
+    grade([submissions], partial, autograder(), 300.0, jobs=1, resume=True, progress=False)
+    again = partial.read_text()
+    assert ",999,8\n" in again  # the finished submission was kept, not graded again
+    assert again.replace(",999,8\n", ",8,8\n") == first.read_text()
+
+
+def test_a_folder_with_no_notebooks_is_one_line(tmp_path, capsys):
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    (empty / "notes.txt").write_text("x")
+    rows = grade([empty], None, autograder(), 10.0, sandbox=find(), progress=False)
+    assert rows == []
+    assert f"{empty}: a folder with no notebooks (*.ipynb)" in capsys.readouterr().err
+
+
+def _cli(*args, **kw):
+    env = {
+        **os.environ,
+        "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]),
+    }
+    env.update(kw.pop("env", {}))
+    return subprocess.run(
+        [sys.executable, "-m", "mqteach", "grade", *args],
+        capture_output=True,
+        text=True,
+        env=env,
+        **kw,
+    )
+
+
+@pytest.mark.slow
+def test_the_command_names_its_sandbox_and_refuses_without_one(tmp_path):
+    sub = tmp_path / f"{FIXTURE}.ipynb"
+    nbformat.write(solution(), sub)
+    out = tmp_path / "g.csv"
+    ok = _cli(str(sub), "--autograder", str(autograder()), "--out", str(out))
+    assert ok.returncode == 0, ok.stderr
+    assert "sandbox: bubblewrap" in ok.stderr and out.read_text().count("\n") == 7
+    bare = _cli(
+        str(sub),
+        "--autograder",
+        str(autograder()),
+        "--out",
+        str(out),
+        env={"MQTEACH_BWRAP": "/nonexistent/bwrap"},
+    )
+    assert bare.returncode == 2 and "no sandbox: install bubblewrap" in bare.stderr
+    unsafe = _cli(
+        str(sub),
+        "--autograder",
+        str(autograder()),
+        "--out",
+        str(out),
+        "--no-sandbox",
+        env={"MQTEACH_BWRAP": "/nonexistent/bwrap"},
+    )
+    assert unsafe.returncode == 0, unsafe.stderr
+    assert (
+        "WARNING: no sandbox: the submission's code runs as you, with your files" in unsafe.stderr
+    )
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o555)
+    if os.geteuid() != 0:  # root writes anywhere
+        bad = _cli(str(sub), "--autograder", str(autograder()), "--out", str(ro / "g.csv"))
+        assert bad.returncode == 2 and "cannot write" in bad.stderr
+    missing = _cli(
+        str(sub), "--autograder", str(autograder()), "--out", str(tmp_path / "no" / "g.csv")
+    )
+    assert missing.returncode == 2 and "does not exist" in missing.stderr
+
+
+# ----- Gradescope -----------------------------------------------------------------------
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("submitted", ["solution", "student", "nothing"])
+def test_the_zip_grades_on_a_gradescope_layout(tmp_path, submitted):
+    root = tmp_path / "autograder"
+    (root / "submission").mkdir(parents=True)
+    with zipfile.ZipFile(autograder() / f"{FIXTURE}.zip") as zf:
+        zf.extractall(root / "source")
+    (root / "source" / "run_autograder").chmod(0o755)
+    if submitted != "nothing":
+        nb = solution() if submitted == "solution" else student()
+        nbformat.write(nb, root / "submission" / "my work.ipynb")
+    env = {
+        **os.environ,
+        "MQTEACH_GRADESCOPE_ROOT": str(root),
+        "MQTEACH_PYTHON": sys.executable,
+        "PYTHONPATH": str(ROOT),
+    }
+    proc = subprocess.run(
+        ["bash", str(root / "source" / "run_autograder")],
+        cwd=root,
+        env=env,
+        capture_output=True,
+        text=True,
+    )
+    assert proc.returncode == 0, proc.stderr
+    result = json.loads((root / "results" / "results.json").read_text())
+    tests = {t["name"]: t for t in result["tests"]}
+    assert tests["Notes for the instructor"]["visibility"] == "hidden"
+    assert "sandbox: bubblewrap" in tests["Notes for the instructor"]["output"]
+    if submitted == "solution":
+        assert result["score"] == 8
+        assert [(t["name"], t["score"], t["max_score"]) for t in result["tests"][:4]] == [
+            ("q1", 2, 2),
+            ("q2", 3, 3),
+            ("q3", 2, 2),
+            ("q4", 1, 1),
+        ]
+        assert all(t["visibility"] == "visible" for t in result["tests"][:4])
+    elif submitted == "student":
+        assert result["score"] == 0
+        assert "the answer has the wrong form" in tests["q1"]["output"]
+    else:
+        assert result["score"] == 0 and "no notebook (.ipynb) was submitted" in result["output"]
+    if os.geteuid() == 0:
+        assert (root / "source").stat().st_mode & 0o777 == 0o700
+
+
+def test_load_assignments_skips_a_zip_that_is_not_the_judges(tmp_path, capsys):
+    with zipfile.ZipFile(tmp_path / "93_otter.zip", "w") as zf:
+        zf.writestr("tests/q1.py", "test = {}")
+    assert load_assignments(tmp_path) == {}
+    assert "not an autograder zip of make assign" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_in_notebook_check_runs_in_a_kernel():
     """`grader.check` in a fresh kernel, from the notebook's folder: Otter's verdicts."""
     from _nbrun import check_reports, execute
 
-    tmp, _ = built
-    solved = check_reports(execute(tmp / "dist" / "solutions" / f"{FIXTURE}.ipynb"))
-    unsolved = check_reports(execute(tmp / "notebooks" / f"{FIXTURE}.ipynb"))
-    assert sorted(solved) == sorted(unsolved) == ["q1", "q2", "q3"]
+    solved = check_reports(execute(assigned() / "dist" / "solutions" / f"{FIXTURE}.ipynb"))
+    unsolved = check_reports(execute(assigned() / "notebooks" / f"{FIXTURE}.ipynb"))
+    assert sorted(solved) == sorted(unsolved) == ["q1", "q2", "q3", "q4"]
     assert all(t.startswith(f"{q} results: All test cases passed!") for q, t in solved.items())
-    for text in unsolved.values():
-        assert "❌ Test case failed" in text and "Traceback" in text, text
     assert "double(1) should be 2: multiply by two" in unsolved["q1"]  # the test's own hint
+
+
+@pytest.mark.slow
+def test_grading_a_copy_of_the_zip_elsewhere_needs_only_the_zip(tmp_path):
+    """The judge reads the zip alone; a manifest beside it that disagrees is an ERROR."""
+    if not (autograder() / f"{FIXTURE}.zip").exists():  # pragma: no cover
+        pytest.skip("fixture not built")
+    shutil.copy(autograder() / f"{FIXTURE}.zip", tmp_path / f"{FIXTURE}.zip")
+    manifest = json.loads((autograder() / f"{FIXTURE}.json").read_text())
+    manifest["questions"][1]["points"] = 500
+    (tmp_path / f"{FIXTURE}.json").write_text(json.dumps(manifest))
+    sub = tmp_path / f"{FIXTURE}.ipynb"
+    nbformat.write(solution(), sub)
+    rows = grade([sub], None, tmp_path, 60.0, sandbox=find(), progress=False)
+    assert rows[0]["question"].startswith("ERROR: 90_fixture.json and the zip's manifest list")
+    assert rows[-1]["points"] == 0

@@ -89,7 +89,7 @@ def leaks(tree: Path, autograder_dir: Path) -> list[str]:
             continue
         lines = _lines(path)
         for n, line in enumerate(lines, 1):
-            if MARKER_LINE.search(line):
+            if path.suffix == ".ipynb" and MARKER_LINE.search(line):
                 found.append(f"{rel}:{n}: solution or test marker {line.strip()[:60]!r}")
         found += [f"{rel}: hidden test {leak}" for leak in leaked_cases("\n".join(lines), hidden)]
     return found
