@@ -1,69 +1,72 @@
-"""Graded assignments: the in-notebook check and the instructor's tools (issue 9).
+"""Graded assignments: the in-notebook check and the instructor's tools (issues 9, 17).
 
 Students: ``from mqteach.grading import Notebook``; ``grader = Notebook("01_the_mdp.ipynb")``;
 ``grader.check("q1")`` runs question q1's public tests (stored in the notebook by
-``otter assign``) and shows Otter's verdict and the test's hint. Numpy and the standard
+``make assign``) and shows Otter's verdict and the test's hint. Numpy and the standard
 library suffice; no Otter. It is feedback, not a grade.
 
 Instructors (``pip install mqteach[instructor]``, modules imported only when used):
 ``make assign`` (:mod:`.assign`), ``mqteach grade`` (:mod:`.grade`), ``make student``
-(:mod:`.release`); README "For instructors", instructor/README.md.
+(:mod:`.release`), Gradescope (:mod:`.gradescope`); README "For instructors",
+instructor/README.md.
 
 Threat model of ``mqteach grade``
 ---------------------------------
 The adversary is a student who writes arbitrary Python in the submitted notebook,
 knows this package's source (it is public, grader included) and wants points for
-wrong or missing answers. The grader's own process, the autograder zips, the
-solutions and the instructor's files are out of the student's reach except through
-the submission's code, which runs in a fresh kernel on the instructor's machine.
+wrong or missing answers, or to harm the instructor's machine or other grades.
 
-Defended (each with a test in tests/test_grading.py or tests/test_grading_shim.py):
+The design is a contest judge's (CMS with isolate, DOMjudge): the submission runs in an
+OS sandbox (:mod:`.sandbox`: bubblewrap, or Docker/Podman) as the *runner*
+(:mod:`.runner`), which executes the notebook and calls its functions on inputs; the
+*judge* (:mod:`.judge`), a separate process that never executes submission code, draws
+the inputs, computes the expected values, validates and compares the answers and
+writes the grades. What crosses between them is plain JSON (:mod:`.plain`): numbers,
+strings, lists, string-keyed dicts, numeric arrays, :class:`~.spec.Build`
+descriptions; decoding executes nothing.
 
-- *Reading the answer*: answers are not in the student's files (the student notebook
-  has only public tests; hidden tests, solutions and expected values live in dist/,
-  never in the student release). Hidden tests convert an answer to plain values
-  before any expected value exists (instructor/README.md; :mod:`.lint` checks what it
-  can), and getting a frame at all (``sys._getframe``, ``inspect``, ``traceback``,
-  tracebacks' and generators' frames, ``sys._current_frames``) from the submission's
-  code zeroes the questions tested from then on (:mod:`.guard`, audit events).
-- *Patching what the tests rely on* (mqteach, numpy, doctest, Otter's test classes and
-  ``run_doctest``, the builtins, shadowing a builtin or rebinding ``np`` in the notebook):
-  the guard snapshots those modules and classes before the first cell and compares
-  identities before and after every question; a change zeroes the questions it can
-  affect (a change inside mqteach: the questions whose tests use mqteach; a shadowed
-  builtin: the questions whose tests read that name; anything else: all). Tests import
-  numpy themselves, so rebinding the notebook's ``np`` does nothing.
-- *Forging the result*: the guard runs the tests itself (triggered by an audit event,
-  unreachable by rebinding names) and reports over a FIFO with HMAC-signed, numbered
-  records; a missing, unsigned or incomplete report gives 0. Otter's results.json is
-  only a cross-check (the lower count is kept).
-- *Reading the hidden tests or solutions from disk*: opening the autograder's tests,
-  the zip, instructor/, dist/ or tests/ by any code but Otter's, or any file at all from
-  the submission's own code, is recorded.
-- *Tools for the above*: a static scan (:mod:`.scan`), in the grader's process, of the
-  submission's source for the means (frame and interpreter internals, dynamic code,
-  files and processes, threads, finalizers, assignments into imported modules or the
-  grader); every finding is a NOTE in the CSV and zeroes what it could affect.
-- *Brute force*: the in-notebook check runs public tests only; hidden ones run only
-  under ``mqteach grade``. *Non-integral integers* (41.9 for 41, "41"): tests check type.
-- *Crashes, exits, infinite loops, kernels killed*: a per-submission time limit; no
-  complete report means 0 and an ERROR row; the next submission is graded.
+Defended (tests/test_grading_judge.py, tests/test_grading.py):
+
+- *Forging a verdict*: nothing the runner sends is a verdict; every value is checked
+  against the test's ``output`` validator (type, shape, dtype, finiteness), then
+  compared in the judge. Patching numpy, mqteach, the comparison functions or
+  ``sys.modules`` inside the notebook changes only the runner's own process.
+- *Reading the answer*: expected values, hidden tests and solutions never enter the
+  sandbox (its file system holds the system's ``/usr``, Python, the package, the
+  submission and the request of inputs); frames of the runner hold inputs only.
+- *Rewriting the tests or the grader*: the package and everything else are read-only
+  mounts or absent; the points are capped at the manifest's; a reply that disagrees
+  with the request (repeated or unknown cases, non-plain data) or a manifest that
+  disagrees with its zip is an ERROR row.
+- *Harming the machine*: no network (an empty network namespace, localhost included),
+  no HOME but an empty tmpfs, another uid (nobody; as root, a real unprivileged uid so
+  that the process limit applies), its own pid namespace (nothing inside can signal
+  the grader), limits of memory (2 GB), processes, CPU, wall time, file size, tmpfs
+  size and output; the whole process tree is killed after every submission.
+- *Losing grades*: each submission's rows are written (atomically) as soon as it is
+  graded; a submission that crashes, loops or is killed is one ERROR row (or its
+  unanswered cases count as wrong), and grading goes on; ``--resume`` keeps them.
+- *Brute force*: ``grader.check`` runs the public tests only; the hidden cases are
+  drawn by the judge and never shown (a student sees at most which case number failed,
+  on Gradescope).
 
 Not defended (documented limits):
 
-- An attack on the interpreter itself that the scan does not see and that raises no
-  audit event: e.g. code hidden from the scan (it is conservative, not a proof: a
-  determined, obfuscated submission may slip a primitive past it) combined with a
-  change that is undone before the guard's next comparison, or memory corruption
-  through C extensions already loaded. The audit hook, the FIFO and the MAC make such
-  an attack hard and visible in most forms, not impossible: a kernel is not a sandbox.
-- Denial of service beyond the time limit (memory, disk); run grading in a container
-  or a throw-away account for untrusted classes.
-- Plagiarism and answers copied from the library: a student may call an mqteach
-  function where the exercise asks to write it; exercises are chosen so the library
-  does not contain the answer, and written questions are graded by hand.
-- Gradescope: the zips run there with Otter's own grading (hidden tests, no guard, no
-  scan).
+- *Answers that compute the right thing by other means*: calling the library's own
+  implementation of the method asked, or copying a classmate. The static scan
+  (:mod:`.scan`) lists such uses as NOTE rows for the instructor (``Test.library``
+  names the functions); it does not take points.
+- *Kernel exploits*: the sandbox is Linux namespaces and rlimits (or a container); a
+  kernel vulnerability that escapes them is out of scope. Without a sandbox
+  (``--no-sandbox``) only the rlimits and the process-group kill apply.
+- *Leaking inputs*: a submission may read the request (the inputs of every case) and
+  write them anywhere it can; it cannot send them out of the sandbox, and knowing an
+  input does not give its expected value.
+- *Side channels on shared hardware*: timing, and CPU or disk contention between
+  concurrent jobs.
+- *Gradescope without user namespaces*: the runner runs as ``nobody`` in Gradescope's
+  container with the same rlimits and no view of the judge's files, but shares the
+  container's network and pid namespace (:mod:`.gradescope`).
 """
 
 from .notebook import Notebook, Result, grading_mode
