@@ -112,7 +112,7 @@ def run(args: argparse.Namespace) -> int:
     totals = [r for r in rows if r["question"] == TOTAL]
     errors = sum(r["question"].startswith("ERROR") for r in rows)
     print(f"graded {len(totals)} submissions ({errors} could not be graded); wrote {args.out}")
-    return 0
+    return 0 if totals else 1
 
 
 def main(argv=None) -> int:
