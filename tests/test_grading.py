@@ -46,7 +46,7 @@ from mqteach.grading.sandbox import find
 from mqteach.grading.spec import Build
 
 INSTRUCTOR = sources(ROOT / "instructor")
-slow = [pytest.mark.slow, pytest.mark.xdist_group("grading")]
+pytestmark = [pytest.mark.xdist_group("grading")]
 
 
 # ----- the wire format ------------------------------------------------------------------
