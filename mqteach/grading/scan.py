@@ -1,17 +1,15 @@
-"""The static half of the tamper check: what a submission's code cells may not contain.
+"""A static scan of a submission's code cells: flags for the instructor (NOTE rows).
 
-The scan reads the submission's source in the grader's process, where nothing the
-submission does can reach it. It looks for the means of the attacks of issue 9.3, not
-for the attacks themselves: the tools to reach frames, the test machinery or other
-modules' insides (``inspect``, ``traceback``, ``gc``, ``ctypes``, ``otter``, ``sys._getframe``,
-``sys.modules``, dunder attributes such as ``__dict__``/``__code__``/``__globals__``), dynamic
-code (``exec``, ``eval``, ``compile``, ``__import__``, ``getattr`` with a computed name),
-file and process access (``open``, ``os``, ``pathlib``, ``subprocess``, shell escapes and
-magics other than ``%matplotlib``/``%time``/``%timeit``), threads, finalizers, and any
-assignment to an attribute of an imported module, of ``grader`` or of an alias of them.
-The exercises need none of these; a finding is listed in grades.csv and zeroes the
-questions it could affect (an assignment into ``mqteach`` only the questions whose tests
-use mqteach; everything else every question).
+It reads the submission's source in the grader's process and lists the means of
+tampering and of escaping the exercise: frames and interpreter internals (``inspect``,
+``traceback``, ``gc``, ``ctypes``, ``sys._getframe``, ``sys.modules``, dunder attributes),
+dynamic code (``exec``, ``eval``, ``compile``, ``__import__``, ``getattr`` with a computed
+name), file and process access (``open``, ``os``, ``pathlib``, ``subprocess``, shell escapes
+and magics other than ``%matplotlib``/``%time``/``%timeit``), threads, finalizers,
+assignments into imported modules or ``grader``, and (:func:`library_uses`) calls of the
+mqteach functions that are a question's answer. Since issue 17 the grade no longer
+depends on it (the sandbox and the judge do that); a finding is a NOTE row in
+grades.csv for the instructor to look at, and takes no points.
 """
 
 from __future__ import annotations
