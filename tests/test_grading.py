@@ -86,14 +86,14 @@ def test_plain_round_trips_every_kind_of_value():
 @pytest.mark.parametrize(
     "value, message",
     [
-        (object(), "a object cannot be sent"),
+        (object(), "values of type object cannot be sent"),
         (np.array(["a"]), "arrays of <U1 cannot be sent"),
         (np.array([1 + 2j]), "complex128"),
         (np.array([None], dtype=object), "object"),
         ({1: 2}, "dict keys must be strings"),
         ({"__mq__": 1}, "reserved"),
-        (lambda: 1, "a function cannot be sent"),
-        ({1, 2}, "a set cannot be sent"),
+        (lambda: 1, "values of type function cannot be sent"),
+        ({1, 2}, "values of type set cannot be sent"),
     ],
 )
 def test_plain_refuses_what_is_not_plain(value, message):

@@ -83,7 +83,9 @@ def encode(value: Any, _depth: int = 0) -> Any:
                 raise PlainError(f"the key {TAG!r} is reserved")
             out[k] = encode(v, _depth + 1)
         return out
-    raise PlainError(f"a {type(value).__name__} cannot be sent (plain values and arrays only)")
+    raise PlainError(
+        f"values of type {type(value).__name__} cannot be sent (plain values and arrays only)"
+    )
 
 
 def dumps(value: Any) -> str:

@@ -111,6 +111,7 @@ def _cell_error(result) -> str | None:
 
 def run(request: dict, reply: _Reply) -> None:
     from .builders import BUILDERS
+    from .plain import PlainError
     from .spec import Build
 
     shell = _shell()
@@ -147,6 +148,10 @@ def run(request: dict, reply: _Reply) -> None:
             if log:
                 event["log"] = log
             reply.send(event)
+        except PlainError as exc:
+            reply.send(
+                {"t": "result", "id": call["id"], "error": f"the answer cannot be sent: {exc}"}
+            )
         except BaseException as exc:
             reply.send({"t": "result", "id": call["id"], "error": _describe(exc)})
     reply.send({"t": "done"})
