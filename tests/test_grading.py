@@ -478,7 +478,8 @@ def test_in_notebook_check_runs_in_a_kernel():
     solved = check_reports(execute(assigned() / "dist" / "solutions" / f"{FIXTURE}.ipynb"))
     unsolved = check_reports(execute(assigned() / "notebooks" / f"{FIXTURE}.ipynb"))
     assert sorted(solved) == sorted(unsolved) == ["q1", "q2", "q3", "q4"]
-    assert all(t.startswith(f"{q} results: All test cases passed!") for q, t in solved.items())
+    assert all(t.startswith(f"{q} results: ") for q, t in solved.items())
+    assert all("All test cases passed!" in t for t in solved.values()), solved
     assert "double(1) should be 2: multiply by two" in unsolved["q1"]  # the test's own hint
 
 
