@@ -152,7 +152,7 @@ def test_the_zip_holds_the_hidden_tests_and_the_manifest_never_a_solution():
     with zipfile.ZipFile(zp) as zf:
         names = sorted(zf.namelist())
         manifest = json.loads(zf.read("manifest.json"))
-        assert 'TEST = Test(call="roll"' in zf.read("hidden/q3_1.py").decode()
+        assert 'call="roll"' in zf.read("hidden/q3_1.py").decode()
         assert zf.getinfo("run_autograder").external_attr >> 16 & 0o111
     assert names == [
         "hidden/q1_1.py",
@@ -187,7 +187,7 @@ def test_assign_reports_old_format_hidden_tests_and_leaves_them_ungraded(tmp_pat
     nb = nbformat.read(FIXTURES / f"{FIXTURE}.ipynb", 4)
     nb.cells[0].source = ASSIGNMENT_CONFIG.format(name="91_old")
     for cell in nb.cells:
-        if cell.cell_type == "code" and 'TEST = Test(call="double"' in cell.source:
+        if cell.cell_type == "code" and 'call="double"' in cell.source:
             cell.source = "# HIDDEN\nimport numpy as np\nassert np.allclose(double(2.0), 4.0)"
     src = tmp_path / "src" / "91_old.ipynb"
     src.parent.mkdir()
