@@ -144,19 +144,13 @@ def main(root: str | os.PathLike = "/autograder") -> int:
     else:
         timeout = float(os.environ.get("MQTEACH_TIMEOUT", "900"))
         limits = Limits(wall=timeout, cpu=int(timeout))
-        outcome, _ = grade_one(nb, {assignment.name: assignment}, box, limits)
-        if outcome.notebook == "?":  # a notebook of another name: grade it as this one
-            outcome.error = outcome.error if "not a notebook" in (outcome.error or "") else None
-            outcome, _ = grade_one(
-                _renamed(nb, assignment.name), {assignment.name: assignment}, box, limits
-            )
+        known = {assignment.name: assignment}
+        with tempfile.TemporaryDirectory(prefix="mqteach-gs-") as tmp:
+            # graded under the assignment's own name: Gradescope's file name is the student's
+            renamed = Path(tmp) / f"{assignment.name}.ipynb"
+            shutil.copyfile(nb, renamed)
+            outcome, _ = grade_one(renamed, known, box, limits)
     report = results(outcome, assignment, box.describe())
     (results_dir / "results.json").write_text(json.dumps(report, indent=1), encoding="utf-8")
     print(f"score {report['score']:g} ({box.describe()})")
     return 0
-
-
-def _renamed(nb: Path, name: str) -> Path:
-    tmp = Path(tempfile.mkdtemp(prefix="mqteach-gs-")) / f"{name}.ipynb"
-    shutil.copyfile(nb, tmp)
-    return tmp
