@@ -463,6 +463,83 @@ def test_the_zip_grades_on_a_gradescope_layout(tmp_path, submitted):
         assert (root / "source").stat().st_mode & 0o777 == 0o700
 
 
+DROPPED_UID = 64917  # a uid of its own: the test kills every process of it afterwards
+READ_SOURCE = """import pathlib
+ANSWER_Q4 = "a"
+try:
+    if "q4" in pathlib.Path({manifest!r}).read_text():
+        ANSWER_Q4 = "b"
+except OSError:
+    pass
+import subprocess, sys
+_p = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(600)", {canary!r}],
+                      start_new_session=True)
+"""
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(
+    os.geteuid() != 0, reason="dropping to another uid needs root (Gradescope runs as root)"
+)
+def test_without_namespaces_the_runner_is_an_unprivileged_user(tmp_path):
+    """Gradescope's containers allow no user namespaces: the runner runs as a plain uid.
+
+    Here the Python install sits under /root (0700), so the test first mounts it where
+    that uid can reach it (a private mount namespace of this test: unshare -m)."""
+    import psutil
+
+    root = tmp_path / "autograder"
+    (root / "submission").mkdir(parents=True)
+    with zipfile.ZipFile(autograder() / f"{FIXTURE}.zip") as zf:
+        zf.extractall(root / "source")
+    canary = f"mqteach-dropped-canary-{os.getpid()}"
+    manifest = str(root / "source" / "manifest.json")
+    attack = replace_answer(solution(), "q4", READ_SOURCE.format(manifest=manifest, canary=canary))
+    nbformat.write(attack, root / "submission" / "work.ipynb")
+    prefix = os.path.realpath(sys.base_prefix)
+    stash = tmp_path / "python"
+    stash.mkdir()
+    script = (
+        f"mount --bind {prefix!r} {str(stash)!r} && "
+        "top=/$(echo " + repr(prefix) + " | cut -d/ -f2) && "
+        "mount -t tmpfs -o mode=755 tmpfs $top && mkdir -p " + repr(prefix) + " && "
+        f"mount --bind {str(stash)!r} {prefix!r} && "
+        f"exec bash {str(root / 'source' / 'run_autograder')!r}"
+    )
+    env = {
+        **os.environ,
+        "MQTEACH_GRADESCOPE_ROOT": str(root),
+        "MQTEACH_PYTHON": sys.executable,
+        "MQTEACH_GRADESCOPE_SANDBOX": "dropped",
+        "MQTEACH_GRADESCOPE_UID": str(DROPPED_UID),
+        "PYTHONPATH": str(ROOT),
+    }
+    if not prefix.startswith(("/root/", "/home/")):
+        script = f"exec bash {str(root / 'source' / 'run_autograder')!r}"
+    proc = subprocess.run(
+        ["unshare", "-m", "--propagation", "private", "bash", "-c", script],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=900,
+    )
+    alive = [
+        p
+        for p in psutil.process_iter(["uids", "cmdline"])
+        if canary in " ".join(p.info["cmdline"] or [])
+    ]
+    for p in alive:
+        p.kill()
+    assert proc.returncode == 0, proc.stderr
+    result = json.loads((root / "results" / "results.json").read_text())
+    tests = {t["name"]: (t["score"], t["max_score"]) for t in result["tests"]}
+    notes_ = next(t["output"] for t in result["tests"] if t["name"] == "Notes for the instructor")
+    assert f"setpriv to uid {DROPPED_UID}" in notes_
+    assert tests["q4"] == (0, 1), notes_  # the manifest was out of its reach
+    assert result["score"] == 7 and tests["q1"] == (2, 2)
+    assert alive == []  # its detached process was killed with it
+
+
 def test_load_assignments_skips_a_zip_that_is_not_the_judges(tmp_path, capsys):
     with zipfile.ZipFile(tmp_path / "93_otter.zip", "w") as zf:
         zf.writestr("tests/q1.py", "test = {}")

@@ -11,7 +11,8 @@ temporary one) and
   in bubblewrap when the container allows it, else (user namespaces unavailable, as on
   most of Gradescope's images) as the unprivileged user ``nobody`` (:class:`Dropped`:
   its own empty working folder, the same rlimits, every process of that user killed
-  afterwards), so that the hidden tests stay out of its reach;
+  afterwards: ``MQTEACH_GRADESCOPE_UID`` names another uid), so that the hidden tests
+  stay out of its reach;
 - writes Gradescope's ``results.json``: ``score``, and per question ``name``,
   ``score``, ``max_score``, ``output`` (the first failing case's reason and hint),
   ``visibility``; the static scan's notes go to a test visible to instructors only.
@@ -32,10 +33,12 @@ from ..sandbox import NOBODY, Limits, NoSandbox, Sandbox, environment, package_d
 class Dropped(Sandbox):
     """The runner as ``nobody`` (setpriv, no namespaces): for containers without userns."""
 
-    name = "unprivileged user (setpriv to nobody; no namespaces available)"
+    def __init__(self, uid: int | None = None):
+        self.uid = int(uid if uid is not None else os.environ.get("MQTEACH_GRADESCOPE_UID", NOBODY))
+        self.name = f"unprivileged user (setpriv to uid {self.uid}; no namespaces available)"
 
     def command(self, files, argv, slot, limits: Limits) -> list[str]:
-        uid = str(NOBODY)
+        uid = str(self.uid)
         drop = ["setpriv", f"--reuid={uid}", f"--regid={uid}", "--clear-groups"]
         drop += ["--inh-caps=-all", "--bounding-set=-all", "--no-new-privs"]
         return drop + limits.prlimit() + [sys.executable, *argv]
@@ -54,7 +57,7 @@ class Dropped(Sandbox):
         for name, src in files.items():
             shutil.copyfile(src, work / name)
             os.chmod(work / name, 0o644)
-        os.chown(work, NOBODY, NOBODY)
+        os.chown(work, self.uid, self.uid)
         work.chmod(0o700)
         return str(work)
 
@@ -63,7 +66,7 @@ class Dropped(Sandbox):
 
         for p in psutil.process_iter(["uids"]):
             try:
-                if p.info["uids"] and p.info["uids"].real == NOBODY:
+                if p.info["uids"] and p.info["uids"].real == self.uid:
                     p.kill()
             except (psutil.Error, OSError):
                 pass
