@@ -1,17 +1,15 @@
-"""The static half of the tamper check: what a submission's code cells may not contain.
+"""A static scan of a submission's code cells: flags for the instructor (NOTE rows).
 
-The scan reads the submission's source in the grader's process, where nothing the
-submission does can reach it. It looks for the means of the attacks of issue 9.3, not
-for the attacks themselves: the tools to reach frames, the test machinery or other
-modules' insides (``inspect``, ``traceback``, ``gc``, ``ctypes``, ``otter``, ``sys._getframe``,
-``sys.modules``, dunder attributes such as ``__dict__``/``__code__``/``__globals__``), dynamic
-code (``exec``, ``eval``, ``compile``, ``__import__``, ``getattr`` with a computed name),
-file and process access (``open``, ``os``, ``pathlib``, ``subprocess``, shell escapes and
-magics other than ``%matplotlib``/``%time``/``%timeit``), threads, finalizers, and any
-assignment to an attribute of an imported module, of ``grader`` or of an alias of them.
-The exercises need none of these; a finding is listed in grades.csv and zeroes the
-questions it could affect (an assignment into ``mqteach`` only the questions whose tests
-use mqteach; everything else every question).
+It reads the submission's source in the grader's process and lists the means of
+tampering and of escaping the exercise: frames and interpreter internals (``inspect``,
+``traceback``, ``gc``, ``ctypes``, ``sys._getframe``, ``sys.modules``, dunder attributes),
+dynamic code (``exec``, ``eval``, ``compile``, ``__import__``, ``getattr`` with a computed
+name), file and process access (``open``, ``os``, ``pathlib``, ``subprocess``, shell escapes
+and magics other than ``%matplotlib``/``%time``/``%timeit``), threads, finalizers,
+assignments into imported modules or ``grader``, and (:func:`library_uses`) calls of the
+mqteach functions that are a question's answer. Since issue 17 the grade no longer
+depends on it (the sandbox and the judge do that); a finding is a NOTE row in
+grades.csv for the instructor to look at, and takes no points.
 """
 
 from __future__ import annotations
@@ -284,3 +282,35 @@ def scan_notebook(nb) -> list[Finding]:
         if c.get("cell_type") == "code"
     ]
     return scan_cells(cells)
+
+
+def library_uses(nb, names) -> list[Finding]:
+    """Where a notebook's code uses one of the mqteach functions ``names`` (``mqteach.x``,
+    ``from mqteach... import x``, an alias of either): a flag for the instructor."""
+    names = set(names)
+    if not names:
+        return []
+    found = []
+    from_mqteach: set[str] = set()
+    for index, c in enumerate(nb["cells"]):
+        if c.get("cell_type") != "code":
+            continue
+        source = c["source"] if isinstance(c["source"], str) else "".join(c["source"])
+        try:
+            tree = ast.parse(_python_source(source))
+        except SyntaxError:
+            continue
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("mqteach"):
+                for a in node.names:
+                    if a.name in names:
+                        from_mqteach.add(a.asname or a.name)
+                        found.append(Finding(index, node.lineno, f"imports mqteach's {a.name}"))
+            elif isinstance(node, ast.Attribute) and node.attr in names:
+                base = _dotted(node.value)
+                if base.split(".")[0] in ("mqteach", "mq") or base.startswith("mqteach"):
+                    found.append(Finding(index, node.lineno, f"uses mqteach's {node.attr}"))
+            elif isinstance(node, ast.Name) and node.id in from_mqteach:
+                if isinstance(node.ctx, ast.Load):
+                    found.append(Finding(index, node.lineno, f"calls mqteach's {node.id}"))
+    return found

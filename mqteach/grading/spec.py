@@ -234,6 +234,9 @@ class Test:
     seed: int = 0
     read: str | None = None
     answer: Any = None  # for ``read``: the accepted answer (compared with ``compare``)
+    # mqteach functions that are the answer (the library's own implementation of what
+    # the question asks): a notebook that uses one gets a NOTE for the instructor
+    library: tuple[str, ...] = ()
 
     def __post_init__(self):
         if (self.call is None) == (self.read is None):
