@@ -37,3 +37,55 @@ def _momdp(P, R, terminal, start, objectives=None):
 
 BUILDERS["rng"] = _rng
 BUILDERS["momdp"] = _momdp
+
+
+class RecordingStep:
+    """``step(s, a) -> (reward, s_next, terminal)`` of an MOMDP, recording every call.
+
+    The next state is drawn from ``P[s, a]`` with a generator of its own (``seed``), the
+    reward is the vector ``R[s, a]``; ``log()`` returns the transitions as an (n, 3) int
+    array of rows ``(s, a, s_next)``, which the judge replays (rewards and terminal flags
+    it knows from the arrays it sent). A call with a state or an action out of range, or
+    from a terminal state, raises ValueError naming it (a student's bug, shown as such);
+    more than ``max_calls`` calls raise too (an episode loop that never stops).
+    """
+
+    def __init__(self, P, R, terminal, seed, max_calls=200_000):
+        self._P = np.asarray(P, dtype=float)
+        self._R = np.asarray(R, dtype=float)
+        self._terminal = np.asarray(terminal, dtype=bool)
+        self._cdf = np.cumsum(self._P, axis=2)
+        self._rng = np.random.default_rng(int(seed))
+        self._max = int(max_calls)
+        self._log: list[tuple[int, int, int]] = []
+
+    @staticmethod
+    def _index(name, x, n):
+        if isinstance(x, bool) or not isinstance(x, int | np.integer):
+            if isinstance(x, float | np.floating) and float(x).is_integer():
+                x = int(x)
+            else:
+                raise ValueError(f"step: {name} must be an integer, got {x!r}")
+        if not 0 <= int(x) < n:
+            raise ValueError(f"step: {name} must be in 0..{n - 1}, got {int(x)}")
+        return int(x)
+
+    def __call__(self, s, a):
+        S, A = self._P.shape[:2]
+        s, a = self._index("s", s, S), self._index("a", a, A)
+        if self._terminal[s]:
+            raise ValueError(f"step: state {s} is terminal, the episode has ended there")
+        if len(self._log) >= self._max:
+            raise ValueError(f"step: called more than {self._max} times")
+        u = self._rng.random()
+        s2 = int(min(np.searchsorted(self._cdf[s, a], u, side="right"), S - 1))
+        while self._P[s, a, s2] == 0.0:  # rounding at the top of the cdf: the last state in it
+            s2 -= 1
+        self._log.append((s, a, s2))
+        return self._R[s, a].copy(), s2, bool(self._terminal[s2])
+
+    def log(self) -> np.ndarray:
+        return np.array(self._log, dtype=np.int64).reshape(-1, 3)
+
+
+BUILDERS["momdp_step"] = RecordingStep
