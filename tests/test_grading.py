@@ -328,6 +328,7 @@ def test_in_notebook_check_runs_in_a_kernel(built):
     unsolved = check_reports(execute(tmp / "notebooks" / f"{FIXTURE}.ipynb"))
     assert sorted(solved) == sorted(unsolved) == ["q1", "q2", "q3"]
     assert all(t.startswith(f"{q} results: All test cases passed!") for q, t in solved.items())
-    for text in unsolved.values():
-        assert "❌ Test case failed" in text and "Traceback" in text, text
+    for text in unsolved.values():  # a failure in five lines or fewer, no traceback
+        assert "❌" in text and "Traceback" not in text and len(text.splitlines()) <= 5, text
+        assert "verbose=True" in text
     assert "double(1) should be 2: multiply by two" in unsolved["q1"]  # the test's own hint

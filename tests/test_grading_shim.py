@@ -200,3 +200,43 @@ def test_the_guards_hook_reads_no_global_name():
             i.argval for i in dis.get_instructions(code) if i.opname in ("LOAD_GLOBAL", "LOAD_NAME")
         }
         assert names == set(), f"{code.co_name} reads the globals {sorted(names)}"
+
+
+def test_a_failure_shows_in_five_lines_at_most(student_nb):
+    """The question, the failing case's inputs, expected against got, the hint; no traceback."""
+    grader = Notebook(student_nb)
+    res = grader.check("q1", {"double": lambda x: 2 * x + (x == 3)})
+    text = repr(res)
+    lines = text.splitlines()
+    assert len(lines) <= 5 and "Traceback" not in text, text
+    assert lines[0] == "q1 results: ❌ 1 of 3 tests failed"
+    assert "expected 6, got 7" in text and "hint: hint: multiply by two" in text
+    assert 'grader.check("q1", verbose=True)' in lines[-1]
+    assert res._repr_html_().count("\n") <= 4  # the notebook's display is the same brief text
+    full = grader.check("q1", {"double": lambda x: 2 * x + (x == 3)}, verbose=True)
+    assert repr(full) == full.summary() and len(repr(full).splitlines()) > 5
+
+
+def test_a_crash_shows_the_error_line_and_the_call(student_nb):
+    def broken(x):
+        raise RuntimeError("boom")
+
+    text = repr(Notebook(student_nb).check("q2", {"double": broken}))
+    assert len(text.splitlines()) <= 5 and "Traceback" not in text, text
+    assert "error: RuntimeError: boom" in text
+    assert "failed: assert double(2) == 4" in text  # the first failing line: its inputs
+
+
+def test_a_case_line_names_what_the_failing_assert_reads(student_nb):
+    import numpy as np
+
+    from mqteach.grading.notebook import Notebook as NB
+
+    code = (
+        ">>> _r = np.asarray(f((0, 1)), dtype=float)\n"
+        ">>> assert _r.shape == (2,), 'one number per objective'\n"
+    )
+    spec = {"name": "q9", "points": 1, "suites": [{"type": "doctest", "cases": [{"code": code}]}]}
+    text = repr(NB._run(spec, {"np": np, "f": lambda m: np.zeros(3)}))
+    assert "case: _r = np.asarray(f((0, 1)), dtype=float)" in text
+    assert "expected (2,), got (3,)" in text and "hint: one number per objective" in text

@@ -9,6 +9,12 @@ has no failure), so a student needs numpy and the standard library, not Otter's
 half-gigabyte install. ``tests/test_grading.py`` checks that the verdicts, the
 points and the messages are Otter's own for the same tests.
 
+A failure shows in five lines or fewer (:meth:`Result.brief`): the question, the failing
+test's inputs (the line that computed what failed), expected against got where the
+failing line compares two values, and the test's hint or the error. Public tests only
+ever run here, so showing their values gives nothing hidden away.
+``grader.check("q1", verbose=True)`` shows Otter's full report instead.
+
 It is feedback, not a grade: a student can patch it or its verdicts at will. Grades
 come only from ``mqteach grade`` (hidden tests in a fresh kernel). Under Otter's
 grading run (``otter run``, Gradescope, ``mqteach grade``) ``check`` does nothing
@@ -17,11 +23,13 @@ and says so: Otter then runs every test itself at the end of the notebook.
 
 from __future__ import annotations
 
+import ast
 import doctest
 import io
 import json
 import os
 import sys
+import traceback
 from collections.abc import Iterator
 from contextlib import contextmanager, redirect_stderr, redirect_stdout
 from dataclasses import dataclass, field
@@ -57,19 +65,135 @@ def _hide_display() -> Iterator[None]:
         ipy.display_formatter.formatters = old
 
 
+class _Recorder(doctest.DocTestRunner):
+    """A doctest runner that also keeps its first failure: (example, error line or None)."""
+
+    first: tuple | None = None
+
+    def report_failure(self, out, test, example, got):
+        if self.first is None:
+            self.first = (example, None)
+        super().report_failure(out, test, example, got)
+
+    def report_unexpected_exception(self, out, test, example, exc_info):
+        if self.first is None:
+            line = traceback.format_exception_only(exc_info[0], exc_info[1])[-1].strip()
+            self.first = (example, line)
+        super().report_unexpected_exception(out, test, example, exc_info)
+
+
 def run_doctest(name: str, source: str, env: dict) -> tuple[bool, str]:
     """Otter's ``run_doctest``: (passed, doctest's verbose report if it failed)."""
-    examples = doctest.DocTestParser().parse(source, name)
-    test = doctest.DocTest(
-        [e for e in examples if isinstance(e, doctest.Example)], env, name, None, None, source
-    )
-    runner = doctest.DocTestRunner(verbose=True)
+    ok, report, _ = _run_doctest(name, source, env)
+    return ok, report
+
+
+def _run_doctest(name: str, source: str, env: dict):
+    """(passed, verbose report, (examples, failing example, error line, globals) or None)."""
+    examples = [
+        e for e in doctest.DocTestParser().parse(source, name) if isinstance(e, doctest.Example)
+    ]
+    test = doctest.DocTest(examples, env, name, None, None, source)
+    runner = _Recorder(verbose=True)
     report = io.StringIO()
     with redirect_stdout(report), redirect_stderr(report), _hide_display():
         runner.run(test, clear_globs=False)
     with open(os.devnull, "w") as null, redirect_stderr(null), redirect_stdout(null):
         result = runner.summarize(verbose=True)
-    return (True, "") if result.failed == 0 else (False, report.getvalue())
+    if result.failed == 0:
+        return True, "", None
+    return False, report.getvalue(), (examples, *(runner.first or (None, None)), test.globs)
+
+
+_WIDTH = 100
+_COMPARING = frozenset({"allclose", "isclose", "array_equal", "approx"})
+
+
+def _short(text: str) -> str:
+    text = " ".join(str(text).split())
+    return text if len(text) <= _WIDTH else text[: _WIDTH - 3] + "..."
+
+
+def _names(source: str) -> set[str]:
+    try:
+        return {n.id for n in ast.walk(ast.parse(source)) if isinstance(n, ast.Name)}
+    except SyntaxError:
+        return set()
+
+
+def _bound(source: str) -> set[str]:
+    try:
+        tree = ast.parse(source)
+    except SyntaxError:
+        return set()
+    return {
+        n.id for n in ast.walk(tree) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store)
+    }
+
+
+def _compared(source: str, env: dict) -> tuple[str, str] | None:
+    """(expected, got) of a failing ``assert got == want`` or ``assert np.allclose(got,
+    want)`` line (the first such comparison in it that is false), evaluated again."""
+    try:
+        tree = ast.parse(source.strip())
+    except SyntaxError:
+        return None
+    if not tree.body or not isinstance(tree.body[0], ast.Assert):
+        return None
+    test = tree.body[0].test
+    parts = test.values if isinstance(test, ast.BoolOp) and isinstance(test.op, ast.And) else [test]
+    for part in parts:
+        pair = None
+        if isinstance(part, ast.Compare) and len(part.ops) == 1 and isinstance(part.ops[0], ast.Eq):
+            pair = (part.left, part.comparators[0])
+        elif isinstance(part, ast.Call) and len(part.args) >= 2:
+            fn = (
+                part.func.attr
+                if isinstance(part.func, ast.Attribute)
+                else getattr(part.func, "id", "")
+            )
+            if fn in _COMPARING:
+                pair = (part.args[0], part.args[1])
+        if pair is None:
+            continue
+        try:
+            with open(os.devnull, "w") as null, redirect_stdout(null), redirect_stderr(null):
+                if eval(compile(ast.Expression(part), "<check>", "eval"), env):  # noqa: S307
+                    continue  # this comparison holds: another part failed
+                got, want = (
+                    eval(compile(ast.Expression(x), "<check>", "eval"), env)  # noqa: S307
+                    for x in pair
+                )
+        except Exception:  # noqa: BLE001 - a value we cannot show: show none
+            return None
+        return _short(repr(want)), _short(repr(got))
+    return None
+
+
+def _brief(failure) -> list[str]:
+    """At most three lines on one failing test: its inputs, expected/got, the hint."""
+    examples, example, error, env = failure  # env: the test's own globals (doctest's copy)
+    if example is None:
+        return []
+    lines = []
+    used = _names(example.source)
+    before = examples[: examples.index(example)] if example in examples else []
+    inputs = [e for e in before if _bound(e.source) & used and "(" in e.source]
+    if inputs:
+        lines.append("case: " + _short(inputs[-1].source))
+    elif not example.source.lstrip().startswith("assert"):
+        lines.append("case: " + _short(example.source))
+    error = error or "the line printed something unexpected"
+    if error.startswith("AssertionError"):
+        pair = _compared(example.source, env)
+        if pair is not None:
+            lines.append(f"expected {pair[0]}, got {pair[1]}")
+        hint = error.partition(":")[2].strip()
+        lines.append("hint: " + _short(hint) if hint else "failed: " + _short(example.source))
+    else:
+        lines.append(("failed: " + _short(example.source)) if not inputs else "")
+        lines.append("error: " + _short(error))
+    return [line for line in lines if line][:3]
 
 
 @dataclass
@@ -81,6 +205,7 @@ class Case:
     message: str = ""
     failure_message: str | None = None
     success_message: str | None = None
+    brief: list[str] = field(default_factory=list)  # the failure in at most three lines
 
 
 def _resolve_points(total, cases: list[dict]) -> list[float]:
@@ -113,6 +238,7 @@ class Result:
     cases: list[Case] = field(default_factory=list)
     all_or_nothing: bool = False
     note: str | None = None  # set when nothing was run (grading mode, no tests found)
+    verbose: bool = False  # show Otter's full report instead of the brief one
 
     @property
     def passed(self) -> bool:
@@ -151,14 +277,27 @@ class Result:
             parts.append(part.strip())
         return f"{self.question} results:\n" + indent("\n\n".join(parts), "    ")
 
+    def brief(self) -> str:
+        """The verdict in five lines or fewer: a passing one as Otter says it; a failing
+        one as the question and its count, then the first failing test's inputs,
+        expected against got, and its hint, then how to see the full report."""
+        if self.note is not None or self.passed:
+            return self.summary()
+        failed = [c for c in self.cases if not c.passed]
+        n = len(self.cases)
+        lines = [f"{self.question} results: ❌ {len(failed)} of {n} test{'s' * (n != 1)} failed"]
+        lines += ["    " + line for line in failed[0].brief]
+        lines.append(f'    (grader.check("{self.question}", verbose=True) shows the full report)')
+        return "\n".join(lines)
+
     def __repr__(self) -> str:
-        return self.summary()
+        return self.summary() if self.verbose else self.brief()
 
     def _repr_html_(self) -> str:
         from html import escape
 
         colour = "green" if self.passed else "red"
-        return f"<pre style='color: {colour};'>{escape(self.summary())}</pre>"
+        return f"<pre style='color: {colour};'>{escape(repr(self))}</pre>"
 
 
 class Results(list):
@@ -214,8 +353,11 @@ class Notebook:
         """The questions that have public tests, in the notebook's order."""
         return list(self.tests)
 
-    def check(self, question: str, global_env: dict | None = None) -> Result:
-        """Run ``question``'s public tests in ``global_env`` (default: the caller's globals)."""
+    def check(self, question: str, global_env: dict | None = None, verbose: bool = False) -> Result:
+        """Run ``question``'s public tests in ``global_env`` (default: the caller's globals).
+
+        The verdict shows a failure in five lines or fewer; ``verbose=True`` shows Otter's
+        full report (every test, doctest's traceback)."""
         if grading_mode():
             return Result(question, note="graded by the autograder at the end of the notebook")
         if self.problem is not None:
@@ -224,7 +366,9 @@ class Notebook:
             raise ValueError(f"question must be one of {self.questions}, got {question!r}")
         if global_env is None:
             global_env = sys._getframe(1).f_globals
-        return self._run(self.tests[question], global_env)
+        result = self._run(self.tests[question], global_env)
+        result.verbose = bool(verbose)
+        return result
 
     def check_all(self, global_env: dict | None = None) -> Results:
         """Check every question against the caller's globals (names must not collide)."""
@@ -250,7 +394,9 @@ class Notebook:
                 failure_message=case.get("failure_message"),
                 success_message=case.get("success_message"),
             )
-            ok, report = run_doctest(f"{spec['name']} {i}", c.code, env)
+            ok, report, failure = _run_doctest(f"{spec['name']} {i}", c.code, env)
             c.passed, c.message = ok, (_PASS if ok else _FAIL + report)
+            if failure is not None:
+                c.brief = _brief(failure)
             result.cases.append(c)
         return result
