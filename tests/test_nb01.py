@@ -7,8 +7,6 @@ pinned here.
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 import pytest
 from conftest import ROOT
@@ -114,20 +112,17 @@ def test_environment_samples_P_and_repeats_with_its_seed(grid, mdp):
     assert np.all(np.abs(a / 4000 - exact) <= 5 * stderr + 1e-12)
 
 
-def _questions(path):
-    """(name, points, manual) of every question in an Otter Assign source."""
-    nb = json.loads(path.read_text())
-    found = []
-    for cell in nb["cells"]:
-        src = "".join(cell["source"])
-        if cell["cell_type"] == "raw" and src.startswith("# BEGIN QUESTION"):
-            conf = dict(line.split(": ", 1) for line in src.splitlines()[1:] if ": " in line)
-            found.append((conf["name"], int(conf["points"]), conf.get("manual") == "true"))
-    return found
-
-
 def test_exercise_set_meets_the_course_rules():
-    qs = _questions(SOURCE)
-    code = [q for q in qs if not q[2]]
-    assert len(qs) >= 5 and 2 * len(code) >= len(qs) and any(q[2] for q in qs)
-    assert len({p for _, p, _ in qs}) > 1, "points reflect difficulty, not 1 each"
+    from test_nb03 import check_assignment_source
+
+    qs = check_assignment_source("01_the_mdp")
+    assert [(q["name"], q["points"], q["manual"]) for q in qs] == [
+        ("q1", 4, False),
+        ("q2", 2, False),
+        ("q3", 3, False),
+        ("q4", 4, False),
+        ("q5", 5, False),
+        ("q6", 2, False),
+        ("q7", 1, False),
+        ("q8", 3, True),
+    ]

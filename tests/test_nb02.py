@@ -7,8 +7,6 @@ worked examples are pinned.
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 import pytest
 from conftest import ROOT
@@ -157,13 +155,16 @@ def test_same_seed_same_run(grid, runs):
 
 
 def test_exercise_set_meets_the_course_rules():
-    nb = json.loads(SOURCE.read_text())
-    qs = []
-    for cell in nb["cells"]:
-        src = "".join(cell["source"])
-        if cell["cell_type"] == "raw" and src.startswith("# BEGIN QUESTION"):
-            conf = dict(line.split(": ", 1) for line in src.splitlines()[1:] if ": " in line)
-            qs.append((conf["name"], int(conf["points"]), conf.get("manual") == "true"))
-    code = [q for q in qs if not q[2]]
-    assert len(qs) >= 5 and 2 * len(code) >= len(qs) and any(q[2] for q in qs)
-    assert len({p for _, p, _ in qs}) > 1
+    from test_nb03 import check_assignment_source
+
+    qs = check_assignment_source("02_vector_td")
+    assert [(q["name"], q["points"], q["manual"]) for q in qs] == [
+        ("q1", 2, False),
+        ("q2", 2, False),
+        ("q3", 4, False),
+        ("q4", 3, False),
+        ("q5", 3, True),
+        ("q6", 3, True),
+        ("q7", 1, False),
+        ("q8", 6, False),
+    ]

@@ -93,13 +93,27 @@ def free_names(test_source: str) -> set[str]:
     return loaded - bound
 
 
+def hidden_tests(source: str) -> list:
+    """The ``Test`` objects a hidden cell defines (judge-only code: run here, as the judge does)."""
+    from mqteach.grading.spec import Test
+
+    env: dict = {}
+    exec(compile(source, "<hidden>", "exec"), env)  # noqa: S102 - our own source
+    tests = env["TEST"] if isinstance(env["TEST"], list) else [env["TEST"]]
+    assert tests and all(isinstance(t, Test) for t in tests)
+    return tests
+
+
 def check_assignment_source(name: str, min_questions: int = 5) -> list[dict]:
-    """The rules every instructor notebook of this project keeps (HELPERS, issue 9)."""
+    """The rules every instructor notebook of this project keeps (HELPERS, issues 9, 17, 18)."""
     path = ROOT / "instructor" / f"{name}.ipynb"
     cells = json.loads(path.read_text())["cells"]
     assert cells[0]["cell_type"] == "raw"
     assert "".join(cells[0]["source"]).strip() == CONFIG.format(name=name)
-    assert "".join(cells[1]["source"]).strip() == (
+    first = "".join(cells[1]["source"])  # the student's first cell: prerequisites, glossary
+    assert cells[1]["cell_type"] == "markdown" and "What you need first" in first
+    assert "](../docs/glossary.md)" in first
+    assert "".join(cells[2]["source"]).strip() == (
         f'from mqteach.grading import Notebook\n\ngrader = Notebook("{name}.ipynb")'
     )
     params = [c for c in cells if "parameters" in c.get("metadata", {}).get("tags", [])]
@@ -115,17 +129,20 @@ def check_assignment_source(name: str, min_questions: int = 5) -> list[dict]:
     assert len({q["points"] for q in qs}) > 1, "points reflect difficulty"
     for q in code:
         assert q["public"] and q["hidden"], f"{q['name']} needs public and hidden tests"
-        fn = re.search(r"^def (\w+)\(", q["solution"][0], re.M).group(1)
-        for test in q["public"] + q["hidden"]:
+        sol = q["solution"][0]
+        fn = re.search(r"^def (\w+)\(", sol, re.M)
+        var = re.search(r"^(q\d+_answer) = ", sol, re.M)
+        for test in q["public"]:
             assert "mqteach" not in free_names(test)
         for test in q["hidden"]:
-            # A hidden test reads nothing from the notebook but the function it grades
-            # (no expected value, no library function a student could replace).
-            assert free_names(test) == {fn}, (q["name"], free_names(test))
-            assert "import mqteach" not in test and "from mqteach" not in test
-            # The student's result is converted to plain types before the reference exists.
-            call = test.index(f"{fn}(")
-            assert test.index("want") > call, f"{q['name']}: expected value before the call"
+            # Judge-only code (issue 17): it reads nothing from the notebook, and each of
+            # its Tests names the function (call=) or the answer variable (read=) asked for.
+            assert free_names(test) == set(), (q["name"], free_names(test))
+            for t in hidden_tests(test):
+                if t.call is not None:
+                    assert fn and t.call == fn.group(1), (q["name"], t.call)
+                else:
+                    assert var and t.read == var.group(1), (q["name"], t.read)
     for q in qs:
         if q["manual"]:
             assert q["solution"], f"{q['name']} needs a model answer"
@@ -136,12 +153,15 @@ def test_assignment_source():
     qs = check_assignment_source(NAME)
     assert [(q["name"], q["points"], q["manual"]) for q in qs] == [
         ("q1", 2, False),
-        ("q2", 3, False),
-        ("q3", 2, False),
-        ("q4", 1, False),
-        ("q5", 2, False),
-        ("q6", 3, True),
-        ("q7", 2, True),
+        ("q2", 2, False),
+        ("q3", 3, False),
+        ("q4", 2, True),
+        ("q5", 1, False),
+        ("q6", 2, False),
+        ("q7", 6, False),
+        ("q8", 2, False),
+        ("q9", 3, True),
+        ("q10", 1, False),
     ]
 
 
