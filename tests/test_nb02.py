@@ -168,3 +168,28 @@ def test_exercise_set_meets_the_course_rules():
         ("q7", 1, False),
         ("q8", 6, False),
     ]
+
+
+def test_noisy_near_tie_keeps_the_vector_moving():
+    """Section 5's noisy near tie (constant alpha 0.5, 1000 updates): for every SEED 0-9 the
+    path component of Q(s0) spreads over twice the SOF's, and the SOF sits above -2 gamma
+    (the maximisation bias); SEED 0's printed numbers pinned."""
+    q_s1 = np.array([[-1.0, -3.0], [-3.0, -1.0]])
+    for seed in range(10):
+        rng = np.random.default_rng(seed)
+        q1, q0, picks, trace = np.zeros((2, 2)), np.zeros(2), [], []
+        for _ in range(1000):
+            for a in (0, 1):
+                r = q_s1[a] + rng.normal(scale=0.5, size=2)
+                q1[a], _, _ = td_update(q1[a], r, q1, W, 0.5, GAMMA, True)
+            q0, _, a2 = td_update(q0, [0.0, 0.0], q1, W, 0.5, GAMMA, rng=rng)
+            picks.append(a2)
+            trace.append(q0)
+        late = np.array(trace[500:])
+        sd_path, sof = late[:, 0].std(), late @ np.array(W)
+        assert sd_path > 2 * sof.std(), seed
+        assert sof.mean() > -2 * GAMMA, seed  # "a little above it"
+        assert 0.3 < np.mean(picks) < 0.7, seed  # a* changes sides: no fixed choice
+        if seed == 0:
+            assert (round(float(sd_path), 3), round(float(sof.std()), 3)) == (0.674, 0.109)
+            assert round(float(sof.mean()), 2) == -1.78

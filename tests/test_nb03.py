@@ -361,3 +361,17 @@ def test_off_policy_values_seed0():
 
     # "its mistakes are small ones ... a fraction of softmax's"
     assert median_loss(runs(0, "random")) < 0.5 * median_loss(runs(0, "softmax"))
+
+
+def test_random_walk_values_keep_moving_seed0():
+    """Section 7: 20 more episodes of the same random walk move its learned values (the
+    constant-alpha jitter); SEED 0's printed numbers."""
+    _, mdp, optimal, cells = model()
+    walk = runs(0, "random")[0]
+    strat = EpsilonGreedy(1.0, name="random (epsilon = 1)")
+    longer = train(mdp, weights=W, strategy=strat, episodes=1020, seed=run_seeds(0, 5)[0])
+    assert np.array_equal(longer.steps[:1000], walk.steps)
+    moved = np.abs(longer.values.max(axis=1) - walk.values.max(axis=1))[cells]
+    assert (round(float(moved.mean()), 3), round(float(moved.max()), 3)) == (0.024, 0.302)
+    err = np.abs(longer.values.max(axis=1) - optimal.V)[cells].mean()
+    assert round(float(err), 3) == 0.141

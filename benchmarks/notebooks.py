@@ -1,0 +1,57 @@
+"""Every notebook top to bottom in a fresh kernel: seconds and the kernel's peak memory.
+
+Targets (issue 18): each notebook runs in <= 20 s on a quiet machine and its kernel stays
+under 600 MB. The run is the one of ``tests/test_notebook_seeds.py`` (same kernel, same
+memory probe, the default SEED), timed from the client's side: kernel start included, as
+a student's *Run All* after opening the notebook. The load average is printed first: on a
+shared machine the times grow with it.
+
+Run: ``python -m benchmarks.notebooks`` (``--only 01 03`` for some of them).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+import nbformat
+
+from benchmarks._timing import row
+
+ROOT = Path(__file__).resolve().parents[1]
+TARGET_S, TARGET_MB = 20.0, 600.0
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--only", nargs="*", default=[], help="notebook numbers, e.g. 01 03")
+    args = parser.parse_args(argv)
+    sys.path.insert(0, str(ROOT / "tests"))
+    from _nbrun import execute
+    from test_notebook_seeds import parameters_cell, run_with  # the one memory probe
+
+    paths = sorted((ROOT / "notebooks").glob("0[0-9]_*.ipynb"))
+    paths = [p for p in paths if not args.only or p.name.startswith(tuple(args.only))]
+    print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
+    missed = 0
+    for path in paths:
+        try:
+            parameters_cell(nbformat.read(path, as_version=4))
+            seeded = True
+        except LookupError:  # 00, the road map: nothing to seed, no probe
+            seeded = False
+        t0 = time.perf_counter()
+        peak = run_with(path) if seeded else (execute(path), float("nan"))[1]
+        seconds = time.perf_counter() - t0
+        print(row(f"{path.stem}: top to bottom", seconds, "s", TARGET_S))
+        if peak == peak:
+            print(row(f"{path.stem}: kernel peak", peak, "MB", TARGET_MB))
+        missed += seconds > TARGET_S or peak > TARGET_MB
+    return 1 if missed else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
