@@ -4,7 +4,8 @@ Targets (issue 18): each notebook runs in <= 20 s on a quiet machine and its ker
 under 600 MB. The run is the one of ``tests/test_notebook_seeds.py`` (same kernel, same
 memory probe, the default SEED), timed from the client's side: kernel start included, as
 a student's *Run All* after opening the notebook. The load average is printed first: on a
-shared machine the times grow with it.
+shared machine the times grow with it; the kernel's CPU time (user + system) beside them
+grows much less.
 
 Run: ``python -m benchmarks.notebooks`` (``--only 01 03`` for some of them).
 """
@@ -44,9 +45,12 @@ def main(argv=None) -> int:
         except LookupError:  # 00, the road map: nothing to seed, no probe
             seeded = False
         t0 = time.perf_counter()
-        peak = run_with(path) if seeded else (execute(path), float("nan"))[1]
+        stats: dict = {}
+        peak = run_with(path, stats) if seeded else (execute(path), float("nan"))[1]
         seconds = time.perf_counter() - t0
         print(row(f"{path.stem}: top to bottom", seconds, "s", TARGET_S))
+        if "cpu_s" in stats:  # the kernel's own CPU time: what the load does not inflate much
+            print(row(f"{path.stem}: kernel CPU time", stats["cpu_s"], "s"))
         if peak == peak:
             print(row(f"{path.stem}: kernel peak", peak, "MB", TARGET_MB))
         missed += seconds > TARGET_S or peak > TARGET_MB

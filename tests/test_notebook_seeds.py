@@ -17,6 +17,7 @@ NOTEBOOKS = sorted((ROOT / "notebooks").glob("0[1-9]_*.ipynb"))
 SEEDS = (3, 8)  # two seeds other than the default 0, both in the promised range 0-9
 MEMORY_BUDGET_MB = 600  # README, "Speed": every notebook's kernel stays below this
 MEMORY_MARK = "MQTEACH_PEAK_RSS_MB="
+CPU_MARK = "MQTEACH_CPU_S="
 
 
 def parameters_cell(nb) -> int:
@@ -26,9 +27,10 @@ def parameters_cell(nb) -> int:
     raise LookupError("no cell tagged 'parameters'")
 
 
-def run_with(path: Path, **params):
+def run_with(path: Path, stats: dict | None = None, **params):
     """Execute ``path`` in a fresh kernel with ``params`` overriding its parameters cell;
-    return the kernel's peak resident memory in MB."""
+    return the kernel's peak resident memory in MB (``stats``, if given, also receives the
+    kernel's CPU seconds, user + system, under "cpu_s")."""
     nb = nbformat.read(path, as_version=4)
     i = parameters_cell(nb)
     injected = "\n".join(f"{k} = {v!r}" for k, v in params.items())
@@ -46,14 +48,19 @@ def run_with(path: Path, **params):
             " if l.startswith('VmHWM')).split()[1]) / 1024\n"
             "else:\n"
             "    _mb = _r.getrusage(_r.RUSAGE_SELF).ru_maxrss / 2**20\n"
-            f"print({MEMORY_MARK!r} + str(_mb))"
+            f"print({MEMORY_MARK!r} + str(_mb))\n"
+            "_u = _r.getrusage(_r.RUSAGE_SELF)\n"
+            f"print({CPU_MARK!r} + str(_u.ru_utime + _u.ru_stime))"
         )
     )
     resources = {"metadata": {"path": str(path.parent)}}
     NotebookClient(nb, timeout=900, kernel_name="python3", resources=resources).execute()
     for out in nb.cells[-1].get("outputs", []):
-        if MEMORY_MARK in out.get("text", ""):
-            return float(out["text"].split(MEMORY_MARK, 1)[1])
+        text = out.get("text", "")
+        if MEMORY_MARK in text:
+            if stats is not None and CPU_MARK in text:
+                stats["cpu_s"] = float(text.split(CPU_MARK, 1)[1].split()[0])
+            return float(text.split(MEMORY_MARK, 1)[1].split()[0])
     raise AssertionError("the memory probe printed nothing")
 
 
