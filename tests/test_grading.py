@@ -327,7 +327,7 @@ def test_in_notebook_check_runs_in_a_kernel(built):
     solved = check_reports(execute(tmp / "dist" / "solutions" / f"{FIXTURE}.ipynb"))
     unsolved = check_reports(execute(tmp / "notebooks" / f"{FIXTURE}.ipynb"))
     assert sorted(solved) == sorted(unsolved) == ["q1", "q2", "q3"]
-    assert all(t.startswith(f"{q} results: All test cases passed!") for q, t in solved.items())
+    assert all(t.startswith(f"{q} results: ✅ All test cases passed!") for q, t in solved.items())
     for text in unsolved.values():  # a failure in five lines or fewer, no traceback
         assert "❌" in text and "Traceback" not in text and len(text.splitlines()) <= 5, text
         assert "verbose=True" in text

@@ -278,11 +278,14 @@ class Result:
         return f"{self.question} results:\n" + indent("\n\n".join(parts), "    ")
 
     def brief(self) -> str:
-        """The verdict in five lines or fewer: a passing one as Otter says it; a failing
-        one as the question and its count, then the first failing test's inputs,
-        expected against got, and its hint, then how to see the full report."""
-        if self.note is not None or self.passed:
+        """The verdict in five lines or fewer, marked as every notebook marks its claims
+        (✅ / ❌): a passing one as Otter says it; a failing one as the question and its
+        count, then the first failing test's inputs, expected against got, and its hint,
+        then how to see the full report."""
+        if self.note is not None:
             return self.summary()
+        if self.passed:
+            return self.summary().replace(" results: ", " results: ✅ ", 1)
         failed = [c for c in self.cases if not c.passed]
         n = len(self.cases)
         lines = [f"{self.question} results: ❌ {len(failed)} of {n} test{'s' * (n != 1)} failed"]
