@@ -212,6 +212,7 @@ def test_a_failure_shows_in_five_lines_at_most(student_nb):
     assert lines[0] == "q1 results: ❌ 1 of 3 tests failed"
     passed = grader.check("q1", {"double": lambda x: 2 * x})
     assert repr(passed) == "q1 results: ✅ All test cases passed!"  # the same marks
+    assert "case: double(3) == 6" in text  # the inputs, the hint on its own line
     assert "expected 6, got 7" in text and "hint: hint: multiply by two" in text
     assert 'grader.check("q1", verbose=True)' in lines[-1]
     assert res._repr_html_().count("\n") <= 4  # the notebook's display is the same brief text

@@ -170,6 +170,15 @@ def _compared(source: str, env: dict) -> tuple[str, str] | None:
     return None
 
 
+def _assert_test(source: str) -> str:
+    """``x == y`` of a line ``assert x == y, "hint"`` (the hint is shown on its own line)."""
+    try:
+        node = ast.parse(source.strip()).body[0]
+    except (SyntaxError, IndexError):
+        return source
+    return ast.unparse(node.test) if isinstance(node, ast.Assert) else source
+
+
 def _brief(failure) -> list[str]:
     """At most three lines on one failing test: its inputs, expected/got, the hint."""
     examples, example, error, env = failure  # env: the test's own globals (doctest's copy)
@@ -179,11 +188,11 @@ def _brief(failure) -> list[str]:
     used = _names(example.source)
     before = examples[: examples.index(example)] if example in examples else []
     inputs = [e for e in before if _bound(e.source) & used and "(" in e.source]
+    error = error or "the line printed something unexpected"
     if inputs:
         lines.append("case: " + _short(inputs[-1].source))
-    elif not example.source.lstrip().startswith("assert"):
-        lines.append("case: " + _short(example.source))
-    error = error or "the line printed something unexpected"
+    elif error.startswith("AssertionError"):  # the assert holds its inputs: show its test
+        lines.append("case: " + _short(_assert_test(example.source)))
     if error.startswith("AssertionError"):
         pair = _compared(example.source, env)
         if pair is not None:
