@@ -160,8 +160,9 @@ def test_assignment_source():
         ("q6", 2, False),
         ("q7", 6, False),
         ("q8", 2, False),
-        ("q9", 3, True),
-        ("q10", 1, False),
+        ("q9", 5, False),
+        ("q10", 3, True),
+        ("q11", 1, False),
     ]
 
 
