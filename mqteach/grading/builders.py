@@ -37,3 +37,20 @@ def _momdp(P, R, terminal, start, objectives=None):
 
 BUILDERS["rng"] = _rng
 BUILDERS["momdp"] = _momdp
+
+
+# A map of mqteach.maps by name, as the MOMDP a notebook works on (a case on the
+# 20 x 20 default map without sending its (S, A, S) arrays over the wire).
+NAMED_MODELS = ("wei_ni_2019", "concave_front")
+
+
+def _named_model(name: str):
+    from mqteach import maps
+
+    if name not in NAMED_MODELS:
+        raise ValueError(f"name must be one of {list(NAMED_MODELS)}, got {name!r}")
+    model = getattr(maps, name)()
+    return model.to_mdp() if hasattr(model, "to_mdp") else model
+
+
+BUILDERS["named_model"] = _named_model
