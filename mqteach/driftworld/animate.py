@@ -10,6 +10,8 @@ player: play, pause, step, a frame slider) and write it with :func:`save_gif`
 
 from __future__ import annotations
 
+import numpy as np
+
 from .._checks import check_positive_int
 
 
@@ -75,7 +77,7 @@ def animate_episodes(
         ax.set_ylabel("")
         traces.append(trace)
         robots.append(disc)
-        titles.append(ax.set_title(ep.label, fontsize=9))
+        titles.append(ax.set_title(ep.label, fontsize=9, y=1.0))  # fixed: not moved per frame
 
     def update(frame):
         t = frame * dt
@@ -99,11 +101,42 @@ def animate_episodes(
     # Lay out once, then freeze: constrained layout on every frame would double the cost.
     fig.canvas.draw()
     fig.set_layout_engine("none")
+    _freeze_background(fig, axes, [*arrows, *robots, *traces, *titles])
     anim = FuncAnimation(fig, update, frames=frames, interval=interval, blit=False)
     anim.episodes = eps
     anim.frame_steps = frames
     anim.artists = {"robots": robots, "traces": traces, "titles": titles, "arrows": arrows}
     return anim
+
+
+def _freeze_background(fig, axes, moving) -> None:
+    """Draw what does not move (the map's hundreds of patches) once, as one image per
+    panel: each frame then draws that image and the moving artists, not the whole map."""
+    moving = set(moving)
+    for a in moving:
+        a.set_visible(False)
+    fig.canvas.draw()
+    picture = np.asarray(fig.canvas.buffer_rgba()).copy()
+    for a in moving:
+        a.set_visible(True)
+    height = picture.shape[0]
+    for ax in axes:
+        x0, y0, x1, y1 = (int(round(v)) for v in ax.bbox.extents)
+        xlim, ylim, aspect = ax.get_xlim(), ax.get_ylim(), ax.get_aspect()
+        keep = moving | {ax.xaxis, ax.yaxis, *ax.spines.values()}
+        for child in ax.get_children():
+            if child not in keep:
+                child.set_visible(False)
+        ax.imshow(
+            picture[height - y1 : height - y0, x0:x1],
+            extent=(*xlim, *ylim),
+            origin="upper",
+            aspect=aspect,
+            interpolation="nearest",
+            zorder=0,
+        )
+        ax.set_xlim(xlim)
+        ax.set_ylim(ylim)
 
 
 def side_by_side(world, current, controllers, seed: int = 0, robot=None, **kwargs):
