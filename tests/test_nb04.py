@@ -6,13 +6,15 @@ from __future__ import annotations
 
 import itertools
 import json
+import re
 from functools import cache
 
 import numpy as np
 import pytest
-from test_nb03 import ROOT, check_assignment_source, questions
+from test_nb03 import CONFIG, ROOT, questions
 
 from mqteach import maps, most_likely_path, pareto_front, policy_evaluation, value_iteration
+from mqteach.grading import spec
 from mqteach.learner import train
 from mqteach.measures import expected_steps
 from mqteach.pareto import deterministic_front, policy_values
@@ -21,16 +23,65 @@ NAME = "04_weights_and_tradeoffs"
 GAMMA = 0.95
 
 
+def check_source(name: str, expected: list[tuple]) -> list[dict]:
+    """The rules of an assignment source in the judge's format (issues 17, 18): the config,
+    then the introduction (its prerequisites and the glossary), then the grader; the
+    questions as listed; every hidden cell judge-only code that defines ``TEST``, a
+    :class:`~mqteach.grading.spec.Test` (or a list) for the question's own function or
+    answer variable, whose cases can be drawn."""
+    path = ROOT / "instructor" / f"{name}.ipynb"
+    cells = json.loads(path.read_text())["cells"]
+    assert "".join(cells[0]["source"]).strip() == CONFIG.format(name=name)
+    intro = "".join(cells[1]["source"])
+    assert cells[1]["cell_type"] == "markdown" and intro.startswith(f"# {name[:2]} ")
+    assert "What you need first" in intro and "](../docs/glossary.md)" in intro
+    assert "".join(cells[2]["source"]).strip() == (
+        f'from mqteach.grading import Notebook\n\ngrader = Notebook("{name}.ipynb")'
+    )
+    for c in cells:
+        if c["cell_type"] == "code":
+            assert c.get("outputs") == [], "the instructor notebook is committed without outputs"
+    qs = questions(path)
+    assert [(q["name"], q["points"], q["manual"]) for q in qs] == expected
+    for q in qs:
+        if q["manual"]:
+            assert q["solution"], f"{q['name']} needs a model answer"
+            continue
+        assert q["public"] and q["hidden"], f"{q['name']} needs public and hidden tests"
+        m = re.search(r"^def (\w+)\(|^(\w+) = ", q["solution"][0], re.M)
+        target = m.group(1) or m.group(2)
+        for hidden in q["hidden"]:
+            ns: dict = {}
+            exec(compile(hidden, f"<{name} {q['name']} hidden>", "exec"), ns)  # judge-only code
+            tests = ns["TEST"] if isinstance(ns["TEST"], list) else [ns["TEST"]]
+            for t in tests:
+                assert isinstance(t, spec.Test)
+                assert (t.call or t.read) == target, (q["name"], t.call, t.read)
+                if t.call:
+                    cases = list(t.cases(np.random.default_rng(t.seed)))
+                    assert len(cases) >= 5, f"{q['name']}: a handful of cases at least"
+                    assert all(
+                        isinstance(c, dict) and all(isinstance(k, str) for k in c) for c in cases
+                    )
+                else:
+                    assert t.answer is not None and t.output({}, t.answer) == t.answer
+    return qs
+
+
 def test_assignment_source():
-    qs = check_assignment_source(NAME)
-    assert [(q["name"], q["points"], q["manual"]) for q in qs] == [
-        ("q1", 3, False),
-        ("q2", 3, False),
-        ("q3", 2, False),
-        ("q4", 2, False),
-        ("q5", 3, True),
-        ("q6", 2, True),
-    ]
+    check_source(
+        NAME,
+        [
+            ("q6", 2, True),
+            ("q1", 3, False),
+            ("q2", 3, False),
+            ("q3", 2, False),
+            ("q8", 4, False),
+            ("q4", 2, False),
+            ("q5", 3, True),
+            ("q7", 1, False),
+        ],
+    )
 
 
 def test_student_notebook_has_no_hidden_tests():
@@ -44,6 +95,8 @@ def test_student_notebook_has_no_hidden_tests():
     assert all(not case["hidden"] for t in tests.values() for case in t["suites"][0]["cases"])
     assert "np.linalg.solve(np.eye(live.sum())" not in text  # q2's answer
     assert "d0 / (d0 - d1)" not in text  # q3's answer
+    assert "np.argsort(-pts[:, 0]" not in text  # q8's answer
+    assert 'q7_answer = "a"' not in text and "q7_answer = ..." in text
 
 
 @cache
@@ -171,6 +224,39 @@ def test_crossing_mixture_and_chebyshev():
     z = np.max(list(v.values()), axis=0)
     cheb = {k: round(float(np.max(np.array([0.6, 0.4]) * np.abs(z - x))), 3) for k, x in v.items()}
     assert cheb == {"ford": 1.52, "around": 1.71, "edge": 1.14, "turn back": 2.28}
+
+
+def test_chebyshev_caveats():
+    """Section 5: a plain Chebyshev tie with a dominated route (south bank only, w = (0.3,
+    0.7)) that augmentation breaks; and a coin flip between ford and around that scores
+    better than every deterministic route at w = (0.6, 0.4)."""
+    v = route_values()
+    z = np.max(list(v.values()), axis=0)
+
+    def cheb(x, w, rho=0.0):
+        return float(np.max(w * np.abs(z - x)) + rho * np.sum(np.abs(z - x)))
+
+    w = np.array([0.3, 0.7])
+    assert cheb(v["edge"], w) == cheb(v["turn back"], w) == pytest.approx(1.995)
+    assert cheb(v["edge"], w, 0.01) < cheb(v["turn back"], w, 0.01)
+    ps = np.linspace(0, 1, 1001)
+    w = np.array([0.6, 0.4])
+    mixed = [cheb(p * v["ford"] + (1 - p) * v["around"], w) for p in ps]
+    assert round(min(mixed), 3) == 0.805 and ps[int(np.argmin(mixed))] == pytest.approx(0.529)
+
+
+def test_weight_sweep_of_question_8():
+    """q8's sweep on the default map: w = 1 gives the dominated (-20, 0) point, which the
+    answer drops; every other point is one of the CCS."""
+    _, mdp = model()
+    front = pareto_front(mdp, GAMMA)
+    found = [
+        value_iteration(mdp, (1 - w, w), GAMMA).start_value(mdp) for w in np.linspace(0, 1, 11)
+    ]
+    assert np.allclose(found[-1], [-20.0, 0.0])
+    kept = [v for v in found[:-1]]
+    assert all(np.abs(front.values - v).max(axis=1).min() < 1e-9 for v in kept)
+    assert len({tuple(np.round(v, 9)) for v in kept}) == 4
 
 
 def test_learned_point_seed0():

@@ -13,6 +13,7 @@ import json
 import nbformat
 import numpy as np
 import pytest
+from test_nb04 import check_source
 
 from mqteach import maps, most_likely_path, policy_evaluation, strategies, value_iteration
 from mqteach.claims import evaluate_claims
@@ -31,6 +32,24 @@ from mqteach.strategies import EpsilonGreedy
 ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
 NOTEBOOK = ROOT / "notebooks" / "05_reproducing_the_paper.ipynb"
 NEAR_FAR = ((0, 1), (4, np.inf))
+
+
+def test_assignment_source():
+    check_source(
+        "05_reproducing_the_paper",
+        [
+            ("q6", 4, False),
+            ("q1", 2, False),
+            ("q8", 4, False),
+            ("q2", 4, False),
+            ("q5", 2, False),
+            ("q3", 2, False),
+            ("q4", 3, False),
+            ("q7", 3, True),
+            ("q9", 1, False),
+            ("q10", 1, False),
+        ],
+    )
 
 
 @pytest.fixture(scope="module")

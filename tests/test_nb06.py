@@ -15,12 +15,13 @@ import re
 import nbformat
 import numpy as np
 import pytest
+from test_nb04 import check_source
 
 import mqteach
 from mqteach import maps
 from mqteach.continuous import ContinuousWorld
 from mqteach.driftworld import ConstantThrust, LearnedPolicy, Robot, make_current, simulate
-from mqteach.driftworld.discretise import discretise, drift_of
+from mqteach.driftworld.discretise import discretise, drift_of, mean_cell_velocity
 from mqteach.driftworld.evaluate import evaluate, summarise
 from mqteach.driftworld.lineup import Lineup
 from mqteach.driftworld.simulate import DT
@@ -60,6 +61,40 @@ def test_discretisation_examples_of_exercise_1():
     drift, prob = drift_of(np.array([[[0.0, -0.45], [2.5, 0.0], [1.0, 1.0], [0.0, 0.0]]]), 1.0)
     assert drift[0].tolist() == [[-1, 0], [0, 3], [1, 1], [0, 0]]
     np.testing.assert_allclose(prob[0], [0.45, 2.5 / 3, 1.0, 0.0], atol=1e-12)
+
+
+def test_assignment_source():
+    check_source(
+        "06_drift_world",
+        [
+            ("q4", 2, False),
+            ("q2", 2, False),
+            ("q1", 4, False),
+            ("q7", 1, False),
+            ("q3", 3, False),
+            ("q8", 3, False),
+            ("q6", 2, True),
+            ("q5", 3, True),
+        ],
+    )
+
+
+def test_drift_near_an_integer_and_its_direction(world):
+    """mu / |d| within float noise of an integer is that integer (u = 2.1, v_top = 0.7:
+    k = 3, p = 1); the drift keeps the length of the expected displacement, its direction
+    only to within 22.5 degrees (section 3: the double gyre at 2 m/s, seed 0)."""
+    drift, prob = drift_of(np.array([[[2.1, 0.0], [0.7, 0.7], [0.0, -1.4]]]), 0.7)
+    assert drift[0].tolist() == [[0, 3], [1, 1], [-2, 0]] and np.allclose(prob, 1.0)
+    gyre = make_current("double-gyre", world, 2.0, seed=0)
+    g = discretise(gyre)
+    u = mean_cell_velocity(gyre)
+    moving = np.abs(g.drift).max(axis=-1) > 0
+    off = np.degrees(
+        np.arctan2(g.drift[..., 0], g.drift[..., 1]) - np.arctan2(u[..., 1], u[..., 0])
+    )
+    off = np.abs((off + 180) % 360 - 180)[moving]
+    assert off.max() <= 22.5 + 1e-6 and round(float(off.max()), 1) > 20
+    assert 5 < off.mean() < 15
 
 
 def test_grid_drift_at_0_3_is_the_map(world):
