@@ -165,6 +165,28 @@ def test_duplicate_labels_and_unknown_lineup_names(world, controllers):
         Lineup(world, "vortex", include=("A*", "dijkstra"))
 
 
+def test_workers_give_the_same_rows_in_the_same_order(world, controllers):
+    serial = evaluate(world, controllers, "double-gyre", 1.5, seeds=4, progress=False)
+    forked = evaluate(world, controllers, "double-gyre", 1.5, seeds=4, progress=False, workers=2)
+    assert [r["seed"] for r in forked] == [0, 0, 1, 1, 2, 2, 3, 3]
+    assert all(nan_equal(a, b) for a, b in zip(serial, forked, strict=True))
+
+
+def test_starts_one_per_seed_as_simulate_would(world, controllers):
+    starts = [world.to_xy((5, 2)), world.to_xy((12, 3))]
+    rows = evaluate(
+        world, controllers[:1], "vortex", 0.5, seeds=[3, 7], starts=starts, progress=False
+    )
+    for r, seed, xy in zip(rows, [3, 7], starts, strict=True):
+        water = mqteach.driftworld.make_current("vortex", world, 0.5, seed=seed)
+        ep = mqteach.driftworld.simulate(world, water, controllers[0], seed=seed, start=xy)
+        assert nan_equal(r, {**r, **ep.metrics})
+    with pytest.raises(ValueError, match="starts must hold one"):
+        evaluate(world, controllers[:1], "vortex", 0.5, seeds=3, starts=starts, progress=False)
+    with pytest.raises(ValueError, match="workers"):
+        evaluate(world, controllers[:1], "vortex", 0.5, seeds=1, workers=0, progress=False)
+
+
 def test_seeds_given_as_a_list_run_those_seeds(world, controllers):
     rows = evaluate(world, controllers[:1], "vortex", 0.5, seeds=[3, 7], progress=False)
     assert [r["seed"] for r in rows] == [3, 7]

@@ -16,6 +16,7 @@ from collections.abc import Callable, Iterable, Mapping
 
 import numpy as np
 
+from .._checks import check_positive_int
 from ..validation import check_flag, check_nonnegative, short_repr
 from .currents import make_current
 from .simulate import DT, METRICS, TIME_LIMIT, simulate
@@ -91,6 +92,8 @@ def evaluate(
     time_limit: float = TIME_LIMIT,
     progress: bool = True,
     current_options: dict | None = None,
+    workers: int = 1,
+    starts=None,
     _bar=None,
 ) -> list[dict]:
     """One row per (controller, seed): :data:`KEYS` and the episode's :data:`METRICS`.
@@ -103,6 +106,10 @@ def evaluate(
         seeds: a count N (seeds 0..N-1) or the seeds themselves.
         progress: show a tqdm progress bar.
         current_options: extra arguments of :func:`make_current`.
+        workers: processes that run the seeds (forked, where the platform can fork;
+            the same rows in the same order as with 1).
+        starts: one start (x, y) in m per seed, or None for ``world.start`` (with
+            :func:`simulate`'s jitter).
     """
     from tqdm.auto import tqdm
 
@@ -114,24 +121,59 @@ def evaluate(
     bar = _bar or tqdm(
         total=len(items) * len(seed_list), disable=not progress, desc=f"{current} {strength:g}"
     )
-    rows = []
-    for seed in seed_list:
-        water = make_current(current, world, strength, seed=seed, **options)
-        for ctrl in items:
-            ep = simulate(world, water, ctrl, robot=robot, seed=seed, dt=dt, time_limit=time_limit)
-            rows.append(
-                {
-                    "current": current,
-                    "strength": float(strength),
-                    "controller": ctrl.label,
-                    "seed": seed,
-                    **ep.metrics,
-                }
+    workers = check_positive_int("workers", workers)
+    if starts is None:
+        starts = [None] * len(seed_list)
+    else:
+        starts = [tuple(float(v) for v in xy) for xy in starts]
+        if len(starts) != len(seed_list):
+            raise ValueError(
+                f"starts must hold one (x, y) per seed: {len(seed_list)} seeds, got {len(starts)}"
             )
-            bar.update(1)
+    job = (world, items, current, float(strength), options, robot, dt, time_limit)
+    rows = []
+    for part in _map_seeds(job, list(zip(seed_list, starts, strict=True)), workers):
+        rows += part
+        bar.update(len(part))
     if _bar is None:
         bar.close()
     return rows
+
+
+_JOB = None  # the episodes' shared inputs, inherited by forked workers (nothing pickled)
+
+
+def _seed_rows(seed_start, job=None) -> list[dict]:
+    """The rows of one seed: every controller in the same water, from the same start."""
+    seed, start = seed_start
+    world, items, current, strength, options, robot, dt, time_limit = job or _JOB
+    water = make_current(current, world, strength, seed=seed, **options)
+    rows = []
+    for ctrl in items:
+        ep = simulate(
+            world, water, ctrl, robot=robot, seed=seed, dt=dt, time_limit=time_limit, start=start
+        )
+        row = {"current": current, "strength": strength, "controller": ctrl.label, "seed": seed}
+        rows.append({**row, **ep.metrics})
+    return rows
+
+
+def _map_seeds(job, seed_list, workers):
+    """Each (seed, start)'s rows, in the order of ``seed_list``; in forked processes if asked."""
+    import multiprocessing
+
+    global _JOB
+    if workers == 1 or len(seed_list) < 2 or "fork" not in multiprocessing.get_all_start_methods():
+        for seed in seed_list:
+            yield _seed_rows(seed, job)
+        return
+    _JOB = job
+    try:
+        ctx = multiprocessing.get_context("fork")
+        with ctx.Pool(min(workers, len(seed_list))) as pool:
+            yield from pool.imap(_seed_rows, seed_list)
+    finally:
+        _JOB = None
 
 
 def sweep(

@@ -191,7 +191,17 @@ class _Run:
 
 def _run(phys, world, current, controller, robot, start, dt, n_steps) -> _Run:
     """The control loop: at most ``n_steps`` steps of ``dt``, until the goal."""
+    # Every name the loop reads each step is a local, and the body's properties are
+    # called directly (not through pymunk's attribute hooks): the same arithmetic, in the
+    # same order, as the plain version, at about two thirds of its cost per step.
     body, space = phys.body, phys.space
+    body_type = type(body)
+    get_velocity, get_position = body_type.velocity.fget, body_type.position.fget
+    set_force = body_type.force.fset
+    step = space.step
+    thrust, velocity, clip = controller.thrust, current.velocity, robot.clip
+    contacts = phys.contacts
+    hypot = math.hypot
     H, W = world.grid.shape
     level = world.grid.danger.tolist()
     cs = world.cell_size
@@ -199,33 +209,44 @@ def _run(phys, world, current, controller, robot, start, dt, n_steps) -> _Run:
     goal_r = world.goal_radius
     c_drag = robot.drag
     run = _Run(xs=[start[0]], ys=[start[1]])
+    xs, ys, fxs, fys, hits = run.xs, run.ys, run.fxs, run.fys, run.hits
+    energy = length = unsafe = exposure = contact = 0.0
+    steps, success = 0, False
     x, y = start
     for k in range(n_steps):
         t = k * dt
-        vx, vy = body.velocity
-        fx, fy = robot.clip(*controller.thrust(x, y, vx, vy, t))
-        u, v = current.velocity(x, y, t)
+        vx, vy = get_velocity(body)
+        fx, fy = clip(*thrust(x, y, vx, vy, t))
+        u, v = velocity(x, y, t)
         # m dv/dt = F + c (u - v)
-        body.force = (fx + c_drag * (u - vx), fy + c_drag * (v - vy))
-        space.step(dt)
-        run.steps = k + 1
-        nx, ny = body.position
-        run.length += math.hypot(nx - x, ny - y)
+        set_force(body, (fx + c_drag * (u - vx), fy + c_drag * (v - vy)))
+        step(dt)
+        steps = k + 1
+        nx, ny = get_position(body)
+        length += hypot(nx - x, ny - y)
         x, y = nx, ny
-        run.xs.append(x)
-        run.ys.append(y)
-        run.fxs.append(fx)
-        run.fys.append(fy)
-        run.hits.append(phys.contacts["collisions"])
-        run.energy += math.hypot(fx, fy) * dt
+        xs.append(x)
+        ys.append(y)
+        fxs.append(fx)
+        fys.append(fy)
+        hits.append(contacts["collisions"])
+        energy += hypot(fx, fy) * dt
         lv = level[min(max(int(y // cs), 0), H - 1)][min(max(int(x // cs), 0), W - 1)]
         if lv:
-            run.unsafe += dt
-            run.exposure += lv * dt
-        if phys.touching:
-            run.contact += dt
-        if math.hypot(x - gx, y - gy) <= goal_r:
-            run.success = True
+            unsafe += dt
+            exposure += lv * dt
+        if contacts["touching"] > 0:
+            contact += dt
+        if hypot(x - gx, y - gy) <= goal_r:
+            success = True
             break
+    run.energy, run.length, run.unsafe, run.exposure, run.contact = (
+        energy,
+        length,
+        unsafe,
+        exposure,
+        contact,
+    )
+    run.steps, run.success = steps, success
     run.x, run.y = x, y
     return run
