@@ -110,8 +110,10 @@ def animate_episodes(
 
 
 def _freeze_background(fig, axes, moving) -> None:
-    """Draw what does not move (the map's hundreds of patches) once, as one image per
-    panel: each frame then draws that image and the moving artists, not the whole map."""
+    """Draw what does not move (the map's hundreds of patches, the axes, their ticks and
+    labels) once, as one picture behind the panels: each frame then draws that picture
+    and the moving artists only. The picture fills an axes spanning the figure, so a
+    frame saved at another dpi still lines up (resampled)."""
     moving = set(moving)
     for a in moving:
         a.set_visible(False)
@@ -119,24 +121,13 @@ def _freeze_background(fig, axes, moving) -> None:
     picture = np.asarray(fig.canvas.buffer_rgba()).copy()
     for a in moving:
         a.set_visible(True)
-    height = picture.shape[0]
     for ax in axes:
-        x0, y0, x1, y1 = (int(round(v)) for v in ax.bbox.extents)
-        xlim, ylim, aspect = ax.get_xlim(), ax.get_ylim(), ax.get_aspect()
-        keep = moving | {ax.xaxis, ax.yaxis, *ax.spines.values()}
         for child in ax.get_children():
-            if child not in keep:
+            if child not in moving:
                 child.set_visible(False)
-        ax.imshow(
-            picture[height - y1 : height - y0, x0:x1],
-            extent=(*xlim, *ylim),
-            origin="upper",
-            aspect=aspect,
-            interpolation="nearest",
-            zorder=0,
-        )
-        ax.set_xlim(xlim)
-        ax.set_ylim(ylim)
+    back = fig.add_axes((0.0, 0.0, 1.0, 1.0), zorder=-1)
+    back.imshow(picture, extent=(0, 1, 0, 1), aspect="auto", interpolation="nearest")
+    back.set_axis_off()
 
 
 def side_by_side(world, current, controllers, seed: int = 0, robot=None, **kwargs):
