@@ -10,6 +10,8 @@ player: play, pause, step, a frame slider) and write it with :func:`save_gif`
 
 from __future__ import annotations
 
+import numpy as np
+
 from .._checks import check_positive_int
 
 
@@ -75,7 +77,7 @@ def animate_episodes(
         ax.set_ylabel("")
         traces.append(trace)
         robots.append(disc)
-        titles.append(ax.set_title(ep.label, fontsize=9))
+        titles.append(ax.set_title(ep.label, fontsize=9, y=1.0))  # fixed: not moved per frame
 
     def update(frame):
         t = frame * dt
@@ -99,11 +101,33 @@ def animate_episodes(
     # Lay out once, then freeze: constrained layout on every frame would double the cost.
     fig.canvas.draw()
     fig.set_layout_engine("none")
+    _freeze_background(fig, axes, [*arrows, *robots, *traces, *titles])
     anim = FuncAnimation(fig, update, frames=frames, interval=interval, blit=False)
     anim.episodes = eps
     anim.frame_steps = frames
     anim.artists = {"robots": robots, "traces": traces, "titles": titles, "arrows": arrows}
     return anim
+
+
+def _freeze_background(fig, axes, moving) -> None:
+    """Draw what does not move (the map's hundreds of patches, the axes, their ticks and
+    labels) once, as one picture behind the panels: each frame then draws that picture
+    and the moving artists only. The picture fills an axes spanning the figure, so a
+    frame saved at another dpi still lines up (resampled)."""
+    moving = set(moving)
+    for a in moving:
+        a.set_visible(False)
+    fig.canvas.draw()
+    picture = np.asarray(fig.canvas.buffer_rgba()).copy()
+    for a in moving:
+        a.set_visible(True)
+    for ax in axes:
+        for child in ax.get_children():
+            if child not in moving:
+                child.set_visible(False)
+    back = fig.add_axes((0.0, 0.0, 1.0, 1.0), zorder=-1)
+    back.imshow(picture, extent=(0, 1, 0, 1), aspect="auto", interpolation="nearest")
+    back.set_axis_off()
 
 
 def side_by_side(world, current, controllers, seed: int = 0, robot=None, **kwargs):

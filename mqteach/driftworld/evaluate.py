@@ -105,6 +105,7 @@ def evaluate(
     progress: bool = True,
     current_options: dict | None = None,
     jobs: int = 1,
+    starts=None,
 ) -> list[dict]:
     """One row per (controller, seed): :data:`KEYS` and the episode's :data:`METRICS`.
 
@@ -119,21 +120,25 @@ def evaluate(
         jobs: worker processes (joblib; -1: one per core), or the workers of the
             joblib backend in force (``joblib.parallel_backend("dask")``). Every
             episode's seed is its own, so the rows are the same for every ``jobs``.
+        starts: one start (x, y) in m per seed, or None for ``world.start`` (with
+            :func:`simulate`'s jitter).
     """
     return sweep(
         world, controllers, current, [strength], seeds, progress=progress, robot=robot, dt=dt,
-        time_limit=time_limit, current_options=current_options, jobs=jobs,
+        time_limit=time_limit, current_options=current_options, jobs=jobs, starts=starts,
         _desc=f"{current} {strength:g}" if isinstance(strength, numbers.Real) else current,
     )  # fmt: skip
 
 
-def _seed_rows(world, items, current, strength, seed, options, robot, dt, time_limit):
+def _seed_rows(world, items, current, strength, seed, options, robot, dt, time_limit, start=None):
     """The rows of one seed, one per controller: a task of :func:`sweep` (every
     controller meets the current of this seed, from the start of this seed)."""
     water = make_current(current, world, strength, seed=seed, **options)
     rows = []
     for ctrl in items:
-        ep = simulate(world, water, ctrl, robot=robot, seed=seed, dt=dt, time_limit=time_limit)
+        ep = simulate(
+            world, water, ctrl, robot=robot, seed=seed, dt=dt, time_limit=time_limit, start=start
+        )
         rows.append(
             {
                 "current": current,
@@ -144,6 +149,18 @@ def _seed_rows(world, items, current, strength, seed, options, robot, dt, time_l
             }
         )
     return rows
+
+
+def _starts(starts, n: int) -> list:
+    """One start per seed: ``[None] * n`` for the world's start, else n (x, y) points."""
+    if starts is None:
+        return [None] * n
+    if isinstance(starts, str) or not isinstance(starts, Iterable):
+        raise TypeError(f"starts must be a list of (x, y) points or None, got {short_repr(starts)}")
+    starts = list(starts)
+    if len(starts) != n:
+        raise ValueError(f"starts must hold one (x, y) per seed: {n} seeds, got {len(starts)}")
+    return [tuple(float(v) for v in xy) for xy in starts]
 
 
 def sweep(
@@ -158,6 +175,7 @@ def sweep(
     time_limit: float = TIME_LIMIT,
     current_options: dict | None = None,
     jobs: int = 1,
+    starts=None,
     _desc: str | None = None,
 ) -> list[dict]:
     """:func:`evaluate` at each strength; ``lineup(strength)`` may build the
@@ -182,14 +200,15 @@ def sweep(
         )
     options = dict(current_options or {})  # make_current refuses the names it does not take
     robot = Robot() if robot is None else robot
+    starts = _starts(starts, len(seed_list))
     tasks = []
     for s in strengths:
         water = make_current(current, world, s, seed=0, **options)  # checked before any run
         _checked(world, water, robot, dt, time_limit, START_JITTER, None)
         items = _controllers(lineup(s) if callable(lineup) else lineup)
         _check_rows(len(items) * len(seed_list) * len(strengths), "seeds", seeds)
-        tasks += [(world, items, current, s, seed, options, robot, dt, time_limit)
-                  for seed in seed_list]  # fmt: skip
+        tasks += [(world, items, current, s, seed, options, robot, dt, time_limit, start)
+                  for seed, start in zip(seed_list, starts, strict=True)]  # fmt: skip
     total = sum(len(t[1]) for t in tasks)
     rows = []
     with tqdm(total=total, disable=not progress, desc=_desc or f"{current} sweep") as bar:
