@@ -43,6 +43,8 @@ _LAZY = {
     "from_toy_text": "mqteach.toy_text",
     "train": "mqteach.learner",
     "TrainResult": "mqteach.learner",
+    "train_linear": "mqteach.approx",
+    "LinearResult": "mqteach.approx",
     "Agent": "mqteach.agent",
     "run_experiment": "mqteach.experiment",
     "as_mdp": "mqteach.momdp",
@@ -70,6 +72,8 @@ _LAZY_MODULES = {
     "validation",
     "kernel",
     "agent",
+    "approx",
+    "features",
 }
 
 # Gymnasium >= 1.0 reads no plugin entry points: gym.make's id is registered here, now
@@ -107,6 +111,8 @@ __all__ = [
     "value_iteration",
     "train",
     "TrainResult",
+    "train_linear",
+    "LinearResult",
     "TrainConfig",
     "Agent",
     "run_experiment",

@@ -26,7 +26,7 @@ from ..outputs import atomic_file
 from ..validation import check_weights
 from .currents import CURRENTS
 from .evaluate import SUMMARY
-from .lineup import DEFAULT_LINEUP, LEARNED, STATIC
+from .lineup import APPROXIMATE, DEFAULT_LINEUP, LEARNED, STATIC
 from .robot import Robot
 from .simulate import DT, TIME_LIMIT
 
@@ -62,11 +62,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--controllers",
         nargs="+",
-        choices=(*STATIC, *LEARNED, "optimal"),
+        choices=(*STATIC, *LEARNED, *APPROXIMATE, "optimal"),
         default=list(DEFAULT_LINEUP),
         metavar="NAME",
-        help=f"controllers among {', '.join((*STATIC, *LEARNED, 'optimal'))} "
-        f"(default: {' '.join(DEFAULT_LINEUP)})",
+        help=f"controllers among {', '.join((*STATIC, *LEARNED, *APPROXIMATE, 'optimal'))} "
+        f"(default: {' '.join(DEFAULT_LINEUP)}; linear-q: linear vector Q-learning over "
+        "tile-coded positions, trained in the kinematic model of the current, notebook 07)",
     )
     weights = argtypes.option(FIELDS["weights"], "objective weights, each")
     weights["help"] += "; not both zero, normalised"

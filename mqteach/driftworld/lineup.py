@@ -35,6 +35,8 @@ from .robot import Robot
 
 STATIC = ("A*", "OMPL", "replanning A*")
 LEARNED = ("softmax", "epsilon-greedy", "adaptive-epsilon")
+# Learned in the continuous kinematic model over tile-coded positions (notebook 07).
+APPROXIMATE = ("linear-q",)
 DEFAULT_LINEUP = ("A*", "OMPL", "replanning A*", "softmax")
 # The module each optional controller needs (importing it loads its dependency).
 NEEDS = {"OMPL": "mqteach.baselines.ompl_planners"}
@@ -65,10 +67,13 @@ class Lineup:
     Args:
         world: the ContinuousWorld.
         current: the current's name; the learned policies are trained for it.
-        include: labels among :data:`STATIC`, :data:`LEARNED` and ``"optimal"``.
+        include: labels among :data:`STATIC`, :data:`LEARNED`, :data:`APPROXIMATE` and
+            ``"optimal"``.
         weights: (path, safety) weights for every planner and policy.
         episodes: training episodes of each learned policy; ``seed`` their seed
             (and OMPL's, and the current's phase when it is discretised).
+        approx_episodes: training episodes of ``"linear-q"`` (default
+            :data:`mqteach.driftworld.approximate.EPISODES`).
         training_seeds: None (one policy per strategy, trained with ``seed``), or
             the training seeds: one policy per strategy and seed, labelled
             ``"<strategy> (seed <s>)"``.
@@ -101,8 +106,9 @@ class Lineup:
         ompl_iterations: int | None = None,
         skip_unavailable: bool = False,
         training_seeds=None,
+        approx_episodes: int | None = None,
     ):
-        allowed = (*STATIC, *LEARNED, "optimal")
+        allowed = (*STATIC, *LEARNED, *APPROXIMATE, "optimal")
         include = tuple(include)
         bad = [c for c in include if c not in allowed]
         if bad or not include:
@@ -122,6 +128,7 @@ class Lineup:
         self.world, self.current, self.include = world, current, include
         self.weights = tuple(check_weights(weights, 2))
         self.episodes, self.seed = episodes, seed
+        self.approx_episodes = approx_episodes
         if training_seeds is not None:
             try:
                 training_seeds = tuple(int(t) for t in training_seeds)
@@ -181,7 +188,7 @@ class Lineup:
     def policies(self, strength: float) -> dict:
         """label -> LearnedPolicy for the learned and optimal entries at ``strength``."""
         out = {}
-        wanted = [c for c in self.include if c in LEARNED or c == "optimal"]
+        wanted = [c for c in self.include if c in (*LEARNED, *APPROXIMATE, "optimal")]
         if not wanted:
             return out
         grid = self.grid_for(strength)
@@ -194,13 +201,33 @@ class Lineup:
                 ]
             for key, seed, name in runs:
                 if key not in self.trained:
-                    self.trained[key] = self._solve(grid, label, seed)
+                    self.trained[key] = self._solve(grid, label, seed, strength)
+                if label in APPROXIMATE:
+                    from .approximate import ApproximatePolicy
+
+                    res = self.trained[key]
+                    out[name] = ApproximatePolicy(res.W, res.features, self.weights, label=name)
+                    continue
                 out[name] = LearnedPolicy(
                     self.trained[key].Q, self.weights, world=self.world, label=name
                 )
         return out
 
-    def _solve(self, grid, label: str, seed: int):
+    def _solve(self, grid, label: str, seed: int, strength: float):
+        if label in APPROXIMATE:
+            from .approximate import EPISODES, train_approximate
+
+            episodes = EPISODES if self.approx_episodes is None else self.approx_episodes
+            result, _ = train_approximate(
+                self.world,
+                self.current,
+                strength,
+                weights=self.weights,
+                seed=seed,
+                episodes=episodes,
+                robot=self.robot,
+            )
+            return result
         if label == "optimal":
             from ..dp import value_iteration
 

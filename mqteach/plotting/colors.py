@@ -14,6 +14,7 @@ STRATEGY_COLORS = {
     "OMPL": "#8c564b",  # brown
     "replanning A*": "#e377c2",  # pink
     "learned": "#17becf",  # cyan
+    "linear-q": "#bcbd22",  # olive: linear function approximation (notebook 07)
 }
 # Labels that name no strategy get one of these, chosen from the label's checksum
 # so that a label keeps its colour across figures and sessions.

@@ -1,0 +1,123 @@
+"""Linear vector Q-learning against the grid, measured in the pymunk drift world (notebook 07).
+
+    python -m benchmarks.approximate [--seeds 100] [--training-seeds 5]
+        [--strength 0 1 2 3] [--figure docs/img/approx_sweep.png] [--csv rows.csv]
+
+For each strength of the double gyre: the linear policy (``linear-q``: tile-coded
+positions, trained in the kinematic model of the current, :mod:`mqteach.driftworld.approximate`),
+the softmax policy learned on the matching grid MDP (``mqteach.train``, 1000 episodes)
+and the DP-optimal policy of that MDP, each learned policy once per training seed
+0..T-1, every controller on the same episode seeds 0..N-1. Printed: success rate,
+collisions and energy per episode pooled over training seeds, and the spread of the
+success rate over training seeds (min-max). Also the cost of one simulated second in
+the kinematic training model against the pymunk world, and the training time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from mqteach import maps
+from mqteach.continuous import ContinuousWorld
+from mqteach.driftworld import ConstantThrust, make_current, simulate
+from mqteach.driftworld.approximate import KinematicDrift
+from mqteach.driftworld.evaluate import format_table, summarise, sweep
+from mqteach.driftworld.lineup import Lineup, pooled, strategy_of
+from mqteach.splitmix import wrapping
+
+CONTROLLERS = ("linear-q", "softmax", "optimal")
+
+
+def seconds_per_simulated_second(world) -> dict:
+    """The cost of one simulated second: pymunk (20 steps of 0.05 s with a controller
+    and the current) against the kinematic model (moves of 1 s in steps of 0.25 s),
+    both in the double gyre's formulas (at strength 1 and 0: the same arithmetic)."""
+    water = make_current("double-gyre", world, 1.0, seed=0)
+    t0 = time.perf_counter()
+    ep = simulate(world, water, ConstantThrust((0.0, 0.0)), seed=0, time_limit=60.0)
+    pymunk_s = (time.perf_counter() - t0) / ep.times[-1]
+    env = KinematicDrift(world, "double-gyre", 0.0, seed=0, pool=1, starts="start")
+    key = np.uint64(1)
+    t0 = time.perf_counter()
+    simulated = 0.0
+    with wrapping():
+        state, key = env.reset(key)
+        for i in range(2000):
+            # two moves east, two west, from the start: no wall met, every move in full
+            state, _, _, collided, key = env.step(state, 1 if i // 2 % 2 == 0 else 3, key)
+            assert not collided
+            simulated += 1.0
+    kinematic_s = (time.perf_counter() - t0) / simulated
+    return {"pymunk": pymunk_s, "kinematic": kinematic_s}
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(prog="python -m benchmarks.approximate")
+    parser.add_argument("--seeds", type=int, default=100, help="episode seeds per point")
+    parser.add_argument("--training-seeds", type=int, default=5)
+    parser.add_argument("--strength", type=float, nargs="+", default=[0.0, 1.0, 2.0, 3.0])
+    parser.add_argument("--figure", help="save the sweep figure here")
+    parser.add_argument("--csv", help="write one row per episode here")
+    args = parser.parse_args(argv)
+
+    world = ContinuousWorld.from_grid(maps.wei_ni_2019())
+    cost = seconds_per_simulated_second(world)
+    print(
+        f"one simulated second: pymunk {1e3 * cost['pymunk']:.2f} ms, kinematic model "
+        f"{1e3 * cost['kinematic']:.2f} ms ({cost['pymunk'] / cost['kinematic']:.1f}x cheaper)"
+    )
+    lineup = Lineup(
+        world, "double-gyre", include=CONTROLLERS, training_seeds=range(args.training_seeds)
+    )
+    t0 = time.perf_counter()
+    for s in args.strength:
+        lineup.policies(s)
+    train_s = time.perf_counter() - t0
+    runs = len(args.strength) * args.training_seeds
+    print(f"training (all strengths, {runs} runs per learner): {train_s:.1f} s")
+    rows = sweep(world, lineup, "double-gyre", strengths=args.strength, seeds=args.seeds)
+    table = summarise(pooled(rows), by=("strength", "controller"))
+    per_seed = summarise(rows, by=("strength", "controller"))
+    spread: dict = {}
+    for r in per_seed:
+        spread.setdefault((r["strength"], strategy_of(r["controller"])), []).append(
+            r["success_rate"]
+        )
+    for r in table:
+        rates = spread[(r["strength"], r["controller"])]
+        r["seed_min"], r["seed_max"] = min(rates), max(rates)
+    print(
+        format_table(
+            table,
+            columns=[
+                "strength",
+                "controller",
+                "n",
+                "success_rate",
+                "seed_min",
+                "seed_max",
+                "collisions",
+                "energy",
+                "time_to_goal",
+            ],
+        )
+    )
+    if args.figure:
+        from mqteach.driftworld.figures import plot_sweep
+
+        fig = plot_sweep(table, metrics=("success_rate", "collisions", "energy"))
+        fig.savefig(args.figure, dpi=110)
+    if args.csv:
+        import csv
+
+        with open(args.csv, "w", newline="") as fh:
+            writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+            writer.writeheader()
+            writer.writerows(rows)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,288 @@
+"""Linear vector Q-learning in the drift world: where it trains, and how its policy drives.
+
+The learner is :func:`mqteach.approx.train_linear` over tile-coded positions
+(:class:`mqteach.features.TileCoder`); this module gives it an environment and turns
+its weights into a controller of the pymunk world.
+
+:class:`KinematicDrift`, the training environment: the continuous kinematic model of
+the robot in the same current. A decision is one of the grid's 8 moves (drow, dcol),
+held for the time the move takes in still water, |d| h / v_top (one second per cell
+for the default robot): the robot's ground velocity is v_top times the move's
+direction plus the water's velocity u(x, y, t) at its position, integrated in steps
+of at most ``substep`` seconds. Inertia is left out (the drag's time constant M / c
+is 0.5 s, half a move); a step that would put the robot's disc into a wall or an
+obstacle leaves it where it was and ends the move: a collision. Vector reward, as the
+grid's: path = -|d| h (the commanded move), safety = -(the continuous danger field at
+the new position, :meth:`~mqteach.continuous.ContinuousWorld.danger`, looked up on a
+raster of ``RASTER`` m) - the grid's collision penalty if it collided. Terminal
+within the goal radius. Each episode meets one of ``pool`` currents, seeded from the
+environment's ``seed`` (gusts and the gyre's phase), never the evaluation seeds'.
+
+Why not pymunk itself: it is the same current and the same walls, and one simulated
+second costs about 30 times less in the kinematic model (0.03 ms against 0.85 ms on
+the project's machine: ``python -m benchmarks.approximate`` prints both), which makes
+training about ten times faster once the learner's own work is counted (some 3-4 s
+for 400 episodes instead of half a minute or more): the difference between a
+classroom cell and a coffee break. The policy is then evaluated in pymunk with
+everything else, so the model's error shows in the numbers.
+
+:class:`ApproximatePolicy`, the controller: at every control step the greedy move of
+argmax_a SOF(W_a phi(x, y)) at the robot's position, flown at top speed with drag
+feed-forward, ``F = c v* + kv (v* - v)`` (as :class:`~.controllers.LearnedPolicy`), and
+straight at the goal within its cell.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._checks import check_nonnegative, check_weights
+from ..actions import MOVES_8
+from ..splitmix import uniform
+from .currents import make_current
+from .robot import Robot
+from .simulate import START_JITTER
+
+RASTER = 0.05  # m, the resolution of the free-space and danger lookups
+SUBSTEP = 0.25  # s, the longest integration step of the kinematic model
+POOL = 8  # currents met in training (their seeds drawn from the env's seed)
+TRAIN_SEED_BASE = 1_000_000  # training currents' seeds start here: never an evaluation seed
+
+
+class KinematicDrift:
+    """The kinematic training model of the drift world (module docstring).
+
+    Args:
+        world: the ContinuousWorld; current: a current's name; strength: m/s.
+        robot: the Robot (default ``Robot()``); seed: seeds the pool of currents.
+        pool: how many differently seeded currents the episodes cycle through (drawn
+            per episode); substep: s; current_options: extra :func:`make_current` arguments.
+
+    State: ``(x, y, t, current index)``; ``observation`` gives ``(x, y)``.
+    """
+
+    n_objectives = 2
+
+    def __init__(
+        self,
+        world,
+        current: str = "double-gyre",
+        strength: float = 1.0,
+        robot: Robot | None = None,
+        seed: int = 0,
+        pool: int = POOL,
+        substep: float = SUBSTEP,
+        current_options: dict | None = None,
+        starts: str = "anywhere",
+    ):
+        if starts not in ("anywhere", "start"):
+            raise ValueError(f"starts must be 'anywhere' or 'start', got {starts!r}")
+        self.starts = starts
+        self.world = world
+        self.robot = Robot() if robot is None else robot
+        if not isinstance(self.robot, Robot):
+            raise TypeError(f"robot must be a Robot, got {type(self.robot).__name__}")
+        if isinstance(pool, bool) or not isinstance(pool, int) or pool < 1:
+            raise ValueError(f"pool must be an integer >= 1, got {pool!r}")
+        self.substep = check_nonnegative("substep", substep)
+        if self.substep == 0:
+            raise ValueError("substep must be > 0 seconds, got 0")
+        seeds = np.random.default_rng(seed).integers(0, 2**31, size=pool) + TRAIN_SEED_BASE
+        options = dict(current_options or {})
+        self.currents = [
+            make_current(current, world, strength, seed=int(s), **options) for s in seeds
+        ]
+        self.moves = [tuple(m) for m in MOVES_8]
+        self.n_actions = len(self.moves)
+        grid = world.grid
+        self.collision_penalty = float(grid.collision_penalty)
+        self._free, self._danger = _rasters(world, self.robot.radius)
+        self._nx, self._ny = self._free.shape[1], self._free.shape[0]
+        gx, gy = world.goal
+        fy, fx = np.nonzero(self._free)
+        px, py = (fx + 0.5) * RASTER, (fy + 0.5) * RASTER
+        away = np.hypot(px - gx, py - gy) > world.goal_radius
+        self._anywhere = np.column_stack([px[away], py[away]]).tolist()
+        v = self.robot.top_speed
+        h = world.cell_size
+        # per move: (ground velocity without water (vx, vy), duration, path reward)
+        self._plan = []
+        for dr, dc in self.moves:
+            length = math.hypot(dr, dc)
+            self._plan.append((v * dc / length, v * dr / length, length * h / v, -length * h))
+
+    def reset(self, key):
+        """A current from the pool and a start: anywhere free (exploring starts), or
+        in the start jitter's disc around the world's start."""
+        u1, key = uniform(key)
+        u2, key = uniform(key)
+        u3, key = uniform(key)
+        which = min(int(u3 * len(self.currents)), len(self.currents) - 1)
+        if self.starts == "anywhere":
+            x, y = self._anywhere[min(int(u1 * len(self._anywhere)), len(self._anywhere) - 1)]
+            return (x, y, 0.0, which), key
+        sx, sy = self.world.start
+        rad = START_JITTER * self.world.cell_size * math.sqrt(u1)
+        ang = 2 * math.pi * u2
+        return (sx + rad * math.cos(ang), sy + rad * math.sin(ang), 0.0, which), key
+
+    def observation(self, state):
+        return state[0], state[1]
+
+    def _cell(self, x, y):
+        i = min(max(int(y / RASTER), 0), self._ny - 1)
+        j = min(max(int(x / RASTER), 0), self._nx - 1)
+        return i, j
+
+    def step(self, state, a, key):
+        """``(state2, reward (2,), terminal, collided, key)`` of move ``a``."""
+        x, y, t, which = state
+        water = self.currents[which]
+        vx, vy, duration, path = self._plan[a]
+        n = max(1, math.ceil(duration / self.substep - 1e-9))
+        dt = duration / n
+        gx, gy = self.world.goal
+        goal_r = self.world.goal_radius
+        collided = terminal = False
+        for _ in range(n):
+            u, v = water.velocity(x, y, t)
+            nx, ny = x + (vx + u) * dt, y + (vy + v) * dt
+            t += dt
+            if not self._free[self._cell(nx, ny)]:
+                collided = True
+                break
+            x, y = nx, ny
+            if math.hypot(x - gx, y - gy) <= goal_r:
+                terminal = True
+                break
+        safety = -float(self._danger[self._cell(x, y)])
+        if collided:
+            safety -= self.collision_penalty
+        return (x, y, t, which), np.array([path, safety]), terminal, collided, key
+
+    def __repr__(self) -> str:
+        c = self.currents[0]
+        return f"KinematicDrift({c.name} {c.strength:g} m/s, pool of {len(self.currents)})"
+
+
+def _rasters(world, radius: float):
+    """(free, danger) on a raster of RASTER m: the robot's disc clear of walls at each
+    raster cell's centre; the continuous danger field there."""
+    nx = math.ceil(world.width / RASTER)
+    ny = math.ceil(world.height / RASTER)
+    xs = (np.arange(nx) + 0.5) * RASTER
+    ys = (np.arange(ny) + 0.5) * RASTER
+    X, Y = np.meshgrid(xs, ys)
+    return world.clearance(X, Y) > radius, world.danger(X, Y)
+
+
+class ApproximatePolicy:
+    """Drive the pymunk robot with the greedy moves of linear vector Q-values.
+
+    Args:
+        W: (A, m, d) weights (``train_linear(...).W``); features: their feature map of
+            (x, y); weights: the SOF weights (normalised).
+        kv: N s/m, the velocity-tracking gain; label: the name in tables and plots.
+
+    Greedy ties are broken by a random preference over actions drawn once per episode
+    from the episode's generator (ties happen only where no weight was ever updated).
+    """
+
+    def __init__(self, W, features, weights, kv: float = 2.0, label: str = "linear-q"):
+        W = np.asarray(W, dtype=float)
+        if W.ndim != 3 or W.shape[0] != len(MOVES_8) or W.shape[2] != features.n_features:
+            raise ValueError(
+                f"W must have shape ({len(MOVES_8)}, m, {features.n_features}) (8 moves, "
+                f"objectives, features), got {W.shape}"
+            )
+        self.W, self.features = W, features
+        self.weights = check_weights(weights, W.shape[1])
+        self.sof_weights = W.transpose(0, 2, 1) @ self.weights  # (A, d): SOF(W_a phi) = this . phi
+        self.kv = check_nonnegative("kv", kv)
+        self.label = label
+        self._dirs = [(dc / math.hypot(dr, dc), dr / math.hypot(dr, dc)) for dr, dc in MOVES_8]
+
+    def action(self, x: float, y: float, prefer=None) -> int:
+        """The greedy move at (x, y) (ties: the highest ``prefer``, else the lowest index)."""
+        index, value = self.features(x, y)
+        v = self.sof_weights[:, index] @ value
+        if prefer is None:
+            return int(np.argmax(v))
+        best = v.max()
+        return int(np.argmax(np.where(v == best, prefer, -1.0)))
+
+    def reset(self, world, robot, rng) -> None:
+        self._prefer = rng.random(len(MOVES_8))
+        self._goal_cell, self._goal = world.grid.goal, world.goal
+        self._world = world
+        self._vmax, self._drag = robot.top_speed, robot.drag
+
+    def desired_velocity(self, x: float, y: float):
+        if self._world.to_cell(x, y) == self._goal_cell:
+            tx, ty = self._goal
+            dx, dy = tx - x, ty - y
+            d = math.hypot(dx, dy)
+            scale = min(1.0, d / self._world.cell_size)
+            k = 0.0 if d == 0 else scale * self._vmax / d
+            return k * dx, k * dy
+        ux, uy = self._dirs[self.action(x, y, self._prefer)]
+        return self._vmax * ux, self._vmax * uy
+
+    def thrust(self, x, y, vx, vy, t):
+        ux, uy = self.desired_velocity(x, y)
+        return (
+            self._drag * ux + self.kv * (ux - vx),
+            self._drag * uy + self.kv * (uy - vy),
+        )
+
+
+TILE = 4.0  # m, the side of a tile (the default of train_approximate)
+TILINGS = 8
+EPISODES = 400
+ALPHA = 0.3  # before the division by the 8 active features
+
+
+def train_approximate(
+    world,
+    current: str = "double-gyre",
+    strength: float = 1.0,
+    weights=(0.5, 0.5),
+    seed: int = 0,
+    episodes: int = EPISODES,
+    alpha: float = ALPHA,
+    tile: float = TILE,
+    tilings: int = TILINGS,
+    strategy="adaptive-epsilon",
+    gamma: float = 0.95,
+    max_steps: int = 150,
+    robot: Robot | None = None,
+    progress: bool = False,
+    label: str = "linear-q",
+):
+    """Train linear vector Q-learning on :class:`KinematicDrift` and return
+    ``(result, controller)``: the :class:`~mqteach.approx.LinearResult` and the
+    :class:`ApproximatePolicy` that drives its greedy policy in pymunk. ``seed`` seeds
+    both the training currents and the learner."""
+    from ..approx import train_linear
+    from ..features import TileCoder
+
+    env = KinematicDrift(world, current, strength, robot=robot, seed=seed)
+    features = TileCoder.of_world(world, tile=tile, tilings=tilings)
+    result = train_linear(
+        env,
+        features,
+        weights=weights,
+        strategy=strategy,
+        episodes=episodes,
+        alpha=alpha,
+        gamma=gamma,
+        seed=seed,
+        max_steps=max_steps,
+        progress=progress,
+    )
+    return result, ApproximatePolicy(result.W, features, weights, label=label)
+
+
+__all__ = ["ApproximatePolicy", "KinematicDrift", "train_approximate"]
