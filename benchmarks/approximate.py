@@ -39,7 +39,7 @@ def seconds_per_simulated_second(world) -> dict:
     t0 = time.perf_counter()
     ep = simulate(world, water, ConstantThrust((0.0, 0.0)), seed=0, time_limit=60.0)
     pymunk_s = (time.perf_counter() - t0) / ep.times[-1]
-    env = KinematicDrift(world, "double-gyre", 0.0, seed=0, pool=1, starts="start")
+    env = KinematicDrift(world, "double-gyre", 0.0, seed=0, pool=1, anywhere=0.0)
     key = np.uint64(1)
     t0 = time.perf_counter()
     simulated = 0.0

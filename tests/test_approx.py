@@ -365,3 +365,68 @@ def test_exported_lazily():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
+
+
+def test_lineup_and_cli_know_the_linear_policy():
+    import argparse
+
+    from mqteach.continuous import ContinuousWorld
+    from mqteach.driftworld.approximate import ApproximatePolicy
+    from mqteach.driftworld.cli import add_arguments
+    from mqteach.driftworld.evaluate import evaluate
+    from mqteach.driftworld.lineup import Lineup
+
+    world = ContinuousWorld.from_grid(mqteach.maps.wei_ni_2019())
+    lineup = Lineup(
+        world, "double-gyre", include=("linear-q",), training_seeds=(0, 1), approx_episodes=3
+    )
+    ctrls = lineup(1.0)
+    assert sorted(ctrls) == ["linear-q (seed 0)", "linear-q (seed 1)"]
+    assert all(isinstance(c, ApproximatePolicy) for c in ctrls.values())
+    assert len(lineup.trained[("linear-q", 1.0, 0)].steps) == 3
+    rows = evaluate(world, ctrls, "double-gyre", 1.0, seeds=1, time_limit=2.0, progress=False)
+    assert [r["controller"] for r in rows] == ["linear-q (seed 0)", "linear-q (seed 1)"]
+    parser = argparse.ArgumentParser()
+    add_arguments(parser)
+    assert parser.parse_args(["--controllers", "linear-q", "optimal"]).controllers == [
+        "linear-q",
+        "optimal",
+    ]
+
+
+def test_approximate_policy_and_kinematic_model_bad_input():
+    from mqteach.continuous import ContinuousWorld
+    from mqteach.driftworld.approximate import ApproximatePolicy, KinematicDrift
+
+    world = ContinuousWorld.from_grid(mqteach.maps.wei_ni_2019())
+    tiles = TileCoder.of_world(world)
+    with pytest.raises(ValueError, match=r"W must have shape \(8, m, 288\)"):
+        ApproximatePolicy(np.zeros((4, 2, 288)), tiles, (0.5, 0.5))
+    with pytest.raises(ValueError, match="pool must be an integer >= 1"):
+        KinematicDrift(world, pool=0)
+    with pytest.raises(ValueError, match="anywhere"):
+        KinematicDrift(world, anywhere=1.5)
+    with pytest.raises(ValueError, match="substep must be > 0"):
+        KinematicDrift(world, substep=0.0)
+
+
+def test_kinematic_model_moves_collides_and_arrives():
+    from mqteach.continuous import ContinuousWorld
+    from mqteach.driftworld.approximate import KinematicDrift
+
+    world = ContinuousWorld.from_grid(mqteach.maps.wei_ni_2019())
+    env = KinematicDrift(world, "uniform", 0.0, pool=1, anywhere=0.0)
+    with np.errstate(over="ignore"):
+        state = (5.5, 5.5, 0.0, 0)
+        if world.is_free(5.5, 6.5, 0.3) and world.is_free(5.5, 5.5, 0.3):
+            s2, r, terminal, collided, _ = env.step(state, 2, np.uint64(0))  # down, 1 s
+            assert s2[:3] == pytest.approx((5.5, 6.5, 1.0)) and not collided
+            assert r[0] == -1.0 and r[1] == pytest.approx(-float(world.danger(5.5, 6.5)), abs=0.1)
+        s2, r, terminal, collided, _ = env.step((0.5, 0.5, 0.0, 0), 0, np.uint64(0))  # up: the wall
+        assert collided and s2[:2] == (0.5, 0.5) and r[1] <= -world.grid.collision_penalty
+        gx, gy = world.goal
+        s2, r, terminal, collided, _ = env.step((gx - 0.9, gy, 0.0, 0), 1, np.uint64(0))  # right
+        assert terminal and math.hypot(s2[0] - gx, s2[1] - gy) <= world.goal_radius
+        diagonal = env.step((5.5, 5.5, 0.0, 0), 5, np.uint64(0))
+    assert diagonal[1][0] == pytest.approx(-math.sqrt(2))  # a diagonal move pays sqrt 2
+    assert diagonal[0][2] == pytest.approx(math.sqrt(2))  # and takes sqrt 2 s

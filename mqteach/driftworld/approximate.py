@@ -47,6 +47,7 @@ from .simulate import START_JITTER
 
 RASTER = 0.05  # m, the resolution of the free-space and danger lookups
 SUBSTEP = 0.25  # s, the longest integration step of the kinematic model
+ANYWHERE = 0.5  # the share of training episodes that start at a random free position
 POOL = 8  # currents met in training (their seeds drawn from the env's seed)
 TRAIN_SEED_BASE = 1_000_000  # training currents' seeds start here: never an evaluation seed
 
@@ -59,6 +60,8 @@ class KinematicDrift:
         robot: the Robot (default ``Robot()``); seed: seeds the pool of currents.
         pool: how many differently seeded currents the episodes cycle through (drawn
             per episode); substep: s; current_options: extra :func:`make_current` arguments.
+        anywhere: the probability that an episode starts at a uniformly random free
+            position (exploring starts) instead of the world's start.
 
     State: ``(x, y, t, current index)``; ``observation`` gives ``(x, y)``.
     """
@@ -75,11 +78,11 @@ class KinematicDrift:
         pool: int = POOL,
         substep: float = SUBSTEP,
         current_options: dict | None = None,
-        starts: str = "anywhere",
+        anywhere: float = ANYWHERE,
     ):
-        if starts not in ("anywhere", "start"):
-            raise ValueError(f"starts must be 'anywhere' or 'start', got {starts!r}")
-        self.starts = starts
+        from ..validation import check_probability
+
+        self.anywhere = check_probability("anywhere", anywhere)
         self.world = world
         self.robot = Robot() if robot is None else robot
         if not isinstance(self.robot, Robot):
@@ -114,13 +117,14 @@ class KinematicDrift:
             self._plan.append((v * dc / length, v * dr / length, length * h / v, -length * h))
 
     def reset(self, key):
-        """A current from the pool and a start: anywhere free (exploring starts), or
-        in the start jitter's disc around the world's start."""
+        """A current from the pool and a start: with probability ``anywhere`` any free
+        position (exploring starts), else in the start jitter's disc around the start."""
         u1, key = uniform(key)
         u2, key = uniform(key)
         u3, key = uniform(key)
+        u4, key = uniform(key)
         which = min(int(u3 * len(self.currents)), len(self.currents) - 1)
-        if self.starts == "anywhere":
+        if u4 < self.anywhere:
             x, y = self._anywhere[min(int(u1 * len(self._anywhere)), len(self._anywhere) - 1)]
             return (x, y, 0.0, which), key
         sx, sy = self.world.start
