@@ -73,7 +73,8 @@ def update_linear(W, w, index, value, a, reward, index2, value2, terminal, alpha
         q_star = np.zeros_like(q)
     delta = target(reward, q_star, gamma, terminal) - q  # delta = y - Q(x, a)
     beta = step_size(alpha, value)
-    W[a][:, index] += np.outer(beta * delta, value)  # W[a, o] <- W[a, o] + beta delta_o phi
+    row = W[a]
+    row[:, index] += (beta * delta)[:, None] * value  # W[a, o] <- W[a, o] + beta delta_o phi
     return a_star, delta, key
 
 

@@ -112,8 +112,8 @@ class TileCoder:
         return tile_indices(x, y, self.tile, self.tiles, self.tilings)
 
     def __call__(self, x: float, y: float):
-        """``(index, value)``: the active features and their values (all 1)."""
-        return self._indices(x, y), self._ones
+        """``(index, value)``: the active features (an int array) and their values (all 1)."""
+        return np.array(self._indices(x, y), dtype=np.int64), self._ones
 
     def __repr__(self) -> str:
         return (

@@ -51,16 +51,18 @@ def test_the_readme_policy_is_trapped(world):
 
 def test_the_linear_policy_of_section_4(world):
     """Section 4 at the default seed: the linear policy trained for the 1 m/s gyre
-    (250 episodes) arrives in all of the first five episodes, the trapped one in none."""
+    (250 episodes, 24112 decisions) arrives in all of the first six episodes, the trapped
+    one in none."""
     result, policy = train_approximate(world, "double-gyre", 1.0, seed=0, episodes=250)
     again, _ = train_approximate(world, "double-gyre", 1.0, seed=0, episodes=250)
     np.testing.assert_array_equal(result.W, again.W)
-    assert result.W.shape == (8, 2, 8 * 36)
+    assert result.W.shape == (8, 2, 8 * 36) and result.steps.sum() == 24112
     runs = [
-        simulate(world, make_current("double-gyre", world, 1.0, seed=s), policy, seed=s)
-        for s in range(5)
+        simulate(world, make_current("double-gyre", world, 1.0, seed=s), policy, seed=s).metrics
+        for s in range(6)
     ]
-    assert [e.metrics["success"] for e in runs] == [True] * 5
+    assert [m["success"] for m in runs] == [True] * 6
+    assert [m["collisions"] for m in runs] == [0, 1, 1, 2, 1, 1]
 
 
 def test_one_hot_cell_of_section_3():
