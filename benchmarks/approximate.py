@@ -108,7 +108,12 @@ def main(argv=None) -> None:
     if args.figure:
         from mqteach.driftworld.figures import plot_sweep
 
-        fig = plot_sweep(table, metrics=("success_rate", "collisions", "energy"))
+        fig = plot_sweep(
+            table,
+            metrics=("success_rate", "collisions", "energy"),
+            title=f"double gyre, {args.seeds} water seeds x {args.training_seeds} training seeds "
+            "(pooled)",
+        )
         fig.savefig(args.figure, dpi=110)
     if args.csv:
         import csv
