@@ -48,6 +48,8 @@ _LAZY = {
     "run_experiment": "mqteach.study.experiment",
     "as_mdp": "mqteach.model.momdp",
     "deterministic_front": "mqteach.exact.pareto",
+    "train_linear": "mqteach.learn.approx",
+    "LinearResult": "mqteach.learn.approx",
 }
 
 
@@ -97,6 +99,8 @@ __all__ = [
     "value_iteration",
     "train",
     "TrainResult",
+    "train_linear",
+    "LinearResult",
     "TrainConfig",
     "Agent",
     "run_experiment",

@@ -28,12 +28,24 @@ LAYER = {  # old flat module (or package) -> the layer it lives in now
     **dict.fromkeys(["reach", "rewards", "sof", "toy_text"], "model"),
     **dict.fromkeys(["dp", "measures", "pareto", "paths"], "exact"),
     **dict.fromkeys(["agent", "config", "gymloop", "kernel", "learner", "schedules"], "learn"),
+    **dict.fromkeys(["approx", "features"], "learn"),
     **dict.fromkeys(["selection", "splitmix", "strategies", "td"], "learn"),
     **dict.fromkeys(["claims", "experiment", "metrics", "reproduce", "summary"], "study"),
 }
 # Old paths the course teaches (notebooks, README, mqteach.__all__): no warning, ever.
 TAUGHT = frozenset(
-    ["agent", "claims", "config", "continuous", "dp", "experiment", "kernel", "learner"]
+    [
+        "agent",
+        "approx",
+        "claims",
+        "config",
+        "features",
+        "continuous",
+        "dp",
+        "experiment",
+        "kernel",
+        "learner",
+    ]
     + ["maps", "measures", "metrics", "pareto", "reach", "schedules", "selection", "sof"]
     + ["strategies", "summary", "td", "toy_text"]
 )

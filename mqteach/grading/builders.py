@@ -97,7 +97,7 @@ NAMED_MODELS = ("wei_ni_2019", "concave_front")
 
 
 def _named_model(name: str):
-    from mqteach import maps
+    from ..model import maps
 
     if name not in NAMED_MODELS:
         raise ValueError(f"name must be one of {list(NAMED_MODELS)}, got {name!r}")
