@@ -1,25 +1,48 @@
-# The two commands of the README: `make lab` and `make test`. Both create .venv if
-# missing and install the package with its dependencies (and the test tools).
+# The two commands of the README: `make lab` (a student's set-up: the package and what
+# the notebooks use, nothing else) and `make test` (the developer's: the package editable,
+# with the test, lint, grading and docs tools). Both create .venv if missing. Installs go
+# through uv, bootstrapped into the venv (`pip install uv`), and fall back to pip when uv
+# cannot be installed or fails; README "Installing" has the measured times of both.
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
-STAMP  := $(VENV)/.installed-stamp
+# One stamp per set-up. The student's install is a regular (not editable) one, redone when
+# the package's files change; once the developer's set-up is there it covers the student's.
+LAB_STAMP := $(VENV)/.lab-stamp
+DEV_STAMP := $(VENV)/.dev-stamp
+PACKAGE_FILES := $(shell find mqteach -type f -not -path '*__pycache__*' 2>/dev/null)
 
-.PHONY: lab test lint notebooks-strip paper bench docs clean assign student grade
+.PHONY: lab test lint notebooks-strip paper bench docs clean assign student grade binder-links
 
-$(STAMP): pyproject.toml
+$(BIN)/python:
 	@$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 10), "mqteach needs Python >= 3.10, found " + sys.version.split()[0]'
-	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV) || { \
+	$(PYTHON) -m venv $(VENV) || { \
 	    echo "python -m venv failed (on Debian/Ubuntu: apt-get install python3-venv); trying virtualenv"; \
 	    $(PYTHON) -m pip install --user --quiet virtualenv && $(PYTHON) -m virtualenv $(VENV); }
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[dev]"
-	touch $(STAMP)
 
-lab: $(STAMP)
-	$(BIN)/jupyter lab notebooks/00_index.ipynb $$([ "$$(id -u)" = 0 ] && echo --allow-root)
+# $(call install,SPEC): uv if it can be bootstrapped into the venv, else pip.
+define install
+if $(BIN)/python -m pip install --quiet uv >/dev/null 2>&1 && $(BIN)/uv pip install --quiet --python $(BIN)/python $(1); then echo "installed $(1) with uv"; else echo "uv unavailable or failed: installing $(1) with pip (slower)"; $(BIN)/python -m pip install --quiet --upgrade pip && $(BIN)/python -m pip install --quiet $(1); fi
+endef
 
-lint: $(STAMP)
+$(LAB_STAMP): pyproject.toml $(PACKAGE_FILES) | $(BIN)/python
+	@if [ -f $(DEV_STAMP) ]; then echo "make test's set-up is installed; it has all that make lab needs"; \
+	else $(call install,.); fi
+	@touch $(LAB_STAMP)
+
+$(DEV_STAMP): pyproject.toml | $(BIN)/python
+	@$(call install,-e ".[dev]")
+	@touch $(DEV_STAMP) $(LAB_STAMP)
+
+# LAB_ARGS: more options for jupyter lab, e.g. make lab LAB_ARGS="--no-browser --port 8890".
+lab: $(LAB_STAMP)
+	$(BIN)/jupyter lab notebooks/00_index.ipynb $$([ "$$(id -u)" = 0 ] && echo --allow-root) $(LAB_ARGS)
+
+# The course's Binder links for this clone's GitHub remote (README "Binder").
+binder-links: $(LAB_STAMP)
+	$(BIN)/mqteach binder-links
+
+lint: $(DEV_STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
 
@@ -29,25 +52,25 @@ test: lint
 # Assignments (README "For instructors"): instructor/NN_*.ipynb -> notebooks/ (student
 # versions), dist/autograder/NN_*.zip (hidden tests), dist/solutions/; the student-only
 # tree; grading a folder of submissions into a CSV.
-assign: $(STAMP)
+assign: $(DEV_STAMP)
 	$(BIN)/python -m mqteach.grading assign
 
-student: $(STAMP)
+student: $(DEV_STAMP)
 	$(BIN)/python -m mqteach.grading student
 
 OUT ?= grades.csv
-grade: $(STAMP)
+grade: $(DEV_STAMP)
 	@test -n "$(SUBMISSIONS)" || { echo "usage: make grade SUBMISSIONS=folder-or-notebooks [OUT=grades.csv]"; exit 2; }
 	$(BIN)/mqteach grade $(SUBMISSIONS) --out $(OUT)
 
-paper: $(STAMP)
+paper: $(DEV_STAMP)
 	$(BIN)/mqteach reproduce --out figures
 
-bench: $(STAMP)
+bench: $(DEV_STAMP)
 	$(BIN)/python -m benchmarks
 
 # The static site: every notebook executed (a cell error or a warning fails it), in build/site.
-docs: $(STAMP)
+docs: $(DEV_STAMP)
 	$(BIN)/python docs/build_site.py --out build/site
 
 clean:
