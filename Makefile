@@ -7,7 +7,8 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 # One stamp per set-up. The student's install is a regular (not editable) one, redone when
-# the package's files change; once the developer's set-up is there it covers the student's.
+# the package's files change, and leaves uv out of the venv (39 MB of the 700 MB budget);
+# once the developer's set-up is there it covers the student's.
 LAB_STAMP := $(VENV)/.lab-stamp
 DEV_STAMP := $(VENV)/.dev-stamp
 PACKAGE_FILES := $(shell find mqteach -type f -not -path '*__pycache__*' 2>/dev/null)
@@ -27,7 +28,7 @@ endef
 
 $(LAB_STAMP): pyproject.toml $(PACKAGE_FILES) | $(BIN)/python
 	@if [ -f $(DEV_STAMP) ]; then echo "make test's set-up is installed; it has all that make lab needs"; \
-	else $(call install,.); fi
+	else $(call install,.) && { $(BIN)/python -m pip uninstall --quiet --yes uv 2>/dev/null || :; }; fi
 	@touch $(LAB_STAMP)
 
 $(DEV_STAMP): pyproject.toml | $(BIN)/python
