@@ -35,6 +35,10 @@ COMMANDS = {
         "mqteach.grading.cli",
         "grade submitted notebooks with the hidden tests; write grades.csv (instructors)",
     ),
+    "binder-links": (
+        "mqteach.binder",
+        "print the Binder links (course, demo) of this clone's GitHub remote",
+    ),
 }
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 EXIT_STATUS = """exit status:

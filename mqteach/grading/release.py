@@ -1,7 +1,8 @@
 """``make student``: the tree a course publishes (and points Binder at).
 
-dist/student-release/ holds the package, the student notebooks, binder/, the README,
-pyproject.toml, LICENSE and the Makefile (for ``make lab``, installing the package
+dist/student-release/ holds the package, the student notebooks, binder/, the README (with
+the Binder links of the course's GitHub remote, :mod:`mqteach.binder`), the docs pages it
+links to, pyproject.toml, LICENSE and the Makefile (for ``make lab``, installing the package
 without the dev and instructor extras); never instructor/, dist/,
 tests/ (the hidden tests, the solutions, the fixtures). :func:`leaks` is the check the
 tests run on it: no solution marker in a notebook or source line and no line of any
@@ -23,6 +24,7 @@ INCLUDE = (
     "notebooks",
     "binder",
     "README.md",
+    "docs",
     "pyproject.toml",
     "LICENSE",
     "Makefile",
@@ -45,6 +47,9 @@ def student_release(out: Path = ROOT / "dist" / "student-release", root: Path = 
             shutil.copytree(src, out / name, ignore=IGNORE)
         elif src.exists():
             shutil.copy2(src, out / name)
+    readme = out / "README.md"
+    if readme.exists():
+        _write_binder_links(readme, root)
     makefile = out / "Makefile"
     if makefile.exists():  # students run `make lab`: the package, not the dev/instructor tools
         text = makefile.read_text(encoding="utf-8")
@@ -54,6 +59,23 @@ def student_release(out: Path = ROOT / "dist" / "student-release", root: Path = 
         shutil.rmtree(out)
         raise RuntimeError("the student release would leak:\n" + "\n".join(found[:20]))
     return out
+
+
+def _write_binder_links(readme: Path, root: Path) -> None:
+    """The release's README gets the Binder links of the course's GitHub remote (the one
+    the release will be published from); without one it keeps the how-to and says so."""
+    import sys
+
+    from ..binder import fill_readme, links_of_clone
+
+    try:
+        found = links_of_clone(root)
+    except ValueError as exc:
+        print(f"make student: the README keeps no Binder links: {exc}", file=sys.stderr)
+        return
+    text = readme.read_text(encoding="utf-8")
+    readme.write_text(fill_readme(text, found), encoding="utf-8")
+    print(f"make student: Binder links for {found['course']}", file=sys.stderr)
 
 
 def _lines(path: Path) -> list[str]:
