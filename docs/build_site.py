@@ -3,7 +3,7 @@
     python docs/build_site.py [--out build/site]
 
 Stages a Sphinx source tree in ``build/site-src`` (conf.py from docs/site, the README
-as ``index.md``, docs/img, the notebooks), then runs ``sphinx-build -W`` on it: any
+as ``index.md``, the reference pages docs/*.md with docs/img, the notebooks), then runs ``sphinx-build -W`` on it: any
 cell error or warning fails the build. In the staged copies of the assignments the
 output of the ``grader.check`` cells is hidden (they report on exercises a reader of
 the site has not answered) and each page opens with a note that the widgets are live
@@ -22,6 +22,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = ROOT / "notebooks"
+DOCS = ROOT / "docs"
 BINDER_NOTE = (
     "> This page is the notebook executed once, with its figures and printed results. "
     "Sliders and buttons are shown as pictures of their first state: "
@@ -54,14 +55,24 @@ def stage_notebook(src: Path, dst: Path) -> None:
     dst.write_text(json.dumps(nb, indent=1))
 
 
-def stage_readme(dst: Path, pages: list[Path]) -> None:
+def doc_pages() -> list[Path]:
+    """The reference pages (docs/*.md: the library, Gymnasium, the drift world, the
+    command, grading, speed, installing, the glossary), in the README's order."""
+    found = {p.name: p for p in DOCS.glob("*.md")}
+    readme = (ROOT / "README.md").read_text()
+    linked = [n for n in re.findall(r"\]\(docs/([\w.-]+\.md)\)", readme) if n in found]
+    order = list(dict.fromkeys(linked)) + sorted(set(found) - set(linked))
+    return [found[n] for n in order]
+
+
+def stage_readme(dst: Path, pages: list[Path], docs: list[Path]) -> None:
+    # The README's links (docs/img/..., docs/NAME.md, notebooks/...) hold in the staged
+    # tree as they are: it keeps the repository's layout.
     text = (ROOT / "README.md").read_text()
-    text = text.replace("](docs/img/", "](img/")
-    # Links to notebooks become links to their pages; other repository files to GitHub text.
-    text = re.sub(r"\]\(notebooks/([\w.-]+)\.ipynb\)", r"](notebooks/\1.ipynb)", text)
-    text = re.sub(r"\]\((?!https?://|#|img/|notebooks/)([^)\s]+)\)", r"](\1)", text)
     toc = "\n".join(f"notebooks/{p.stem}" for p in pages)
     text += f"\n\n```{{toctree}}\n:maxdepth: 1\n:caption: The course\n\n{toc}\n```\n"
+    ref = "\n".join(f"docs/{p.stem}" for p in docs)
+    text += f"\n```{{toctree}}\n:maxdepth: 1\n:caption: Reference\n\n{ref}\n```\n"
     dst.write_text(text)
 
 
@@ -70,11 +81,14 @@ def stage(src_dir: Path) -> list[Path]:
         shutil.rmtree(src_dir)
     (src_dir / "notebooks").mkdir(parents=True)
     shutil.copy(ROOT / "docs" / "site" / "conf.py", src_dir / "conf.py")
-    shutil.copytree(ROOT / "docs" / "img", src_dir / "img")
+    shutil.copytree(DOCS / "img", src_dir / "docs" / "img")
     pages = notebooks()
     for path in pages:
         stage_notebook(path, src_dir / "notebooks" / path.name)
-    stage_readme(src_dir / "index.md", pages)
+    docs = doc_pages()
+    for path in docs:
+        shutil.copy(path, src_dir / "docs" / path.name)
+    stage_readme(src_dir / "index.md", pages, docs)
     return pages
 
 
