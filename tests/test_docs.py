@@ -1,5 +1,6 @@
 """The static site (``make docs``): every notebook executed into a page with its figures,
-the README as landing page, widgets as pictures with a note; any cell error fails it."""
+the README as landing page, the reference pages of docs/ (the README's long reference and
+the glossary) beside them, widgets as pictures with a note; any cell error fails it."""
 
 from __future__ import annotations
 
@@ -70,3 +71,35 @@ def test_widgets_are_pictures_with_a_note(site):
     for stem in ("03_exploration", "04_weights_and_tradeoffs"):
         html = (site / "notebooks" / f"{stem}.html").read_text()
         assert STATIC_NOTE in html, f"{stem}: a widget without its static picture and note"
+
+
+@pytest.mark.slow
+@pytest.mark.xdist_group("docs")
+def test_every_reference_page_is_on_the_site_and_linked(site):
+    pages = build_site.doc_pages()
+    names = {p.stem for p in pages}
+    assert {"glossary", "library", "gymnasium", "drift-world", "cli", "grading", "speed"} <= names
+    index = (site / "index.html").read_text()
+    for page in pages:
+        html = site / "docs" / f"{page.stem}.html"
+        assert html.exists(), f"no page for docs/{page.name}"
+        assert f'href="docs/{page.stem}.html"' in index, (
+            f"docs/{page.name} not linked from the index"
+        )
+    glossary = (site / "docs" / "glossary.html").read_text()
+    assert "Glossary" in glossary and "convex coverage set" in glossary and "Sutton" in glossary
+    # the notebooks' links to the glossary land on its page
+    start = (site / "notebooks" / "00_index.html").read_text()
+    assert 'href="../docs/glossary.html"' in start
+    # the pictures of the README and of the pages are on the site
+    assert re.search(r'<img[^>]+src="_images/plots_paths\.png"', index)
+    assert re.search(
+        r'<img[^>]+src="\.\./_images/drift_sweep\.png"',
+        (site / "docs" / "drift-world.html").read_text(),
+    )
+
+
+def test_the_readme_links_every_reference_page():
+    readme = (ROOT / "README.md").read_text()
+    for page in sorted((ROOT / "docs").glob("*.md")):
+        assert f"](docs/{page.name})" in readme, f"the README does not link docs/{page.name}"

@@ -1,6 +1,6 @@
 """A student changes the seed: every notebook runs top to bottom for seeds other than 0
 (the value of ``SEED`` in its ``parameters`` cell is overridden, papermill's way: a cell
-injected after it), and each kernel's peak memory stays under the README's budget."""
+injected after it), and each kernel's peak memory stays under the budget of docs/speed.md."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ ROOT = Path(__file__).resolve().parents[1]
 # 00_index is a road map without randomness; 01-06 each seed everything from SEED.
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("0[1-9]_*.ipynb"))
 SEEDS = (3, 8)  # two seeds other than the default 0, both in the promised range 0-9
-MEMORY_BUDGET_MB = 600  # README, "Speed": every notebook's kernel stays below this
+MEMORY_BUDGET_MB = 600  # docs/speed.md: every notebook's kernel stays below this
 MEMORY_MARK = "MQTEACH_PEAK_RSS_MB="
 
 
