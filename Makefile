@@ -27,8 +27,8 @@ if $(BIN)/python -m pip install --quiet uv >/dev/null 2>&1 && $(BIN)/uv pip inst
 endef
 
 $(LAB_STAMP): pyproject.toml $(PACKAGE_FILES) | $(BIN)/python
-	@if [ -f $(DEV_STAMP) ]; then echo "make test's set-up is installed; it has all that make lab needs"; \
-	else $(call install,.) && { $(BIN)/python -m pip uninstall --quiet --yes uv 2>/dev/null || :; }; fi
+	@if [ -f $(DEV_STAMP) ]; then $(MAKE) --no-print-directory $(DEV_STAMP); \
+	else $(call install,.) && { [ ! -x $(BIN)/uv ] || $(BIN)/python -m pip uninstall --quiet --yes uv; }; fi
 	@touch $(LAB_STAMP)
 
 $(DEV_STAMP): pyproject.toml | $(BIN)/python
