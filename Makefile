@@ -28,7 +28,7 @@ endef
 
 $(LAB_STAMP): pyproject.toml $(PACKAGE_FILES) | $(BIN)/python
 	@if [ -f $(DEV_STAMP) ]; then $(MAKE) --no-print-directory $(DEV_STAMP); \
-	else $(call install,.) && { [ ! -x $(BIN)/uv ] || $(BIN)/python -m pip uninstall --quiet --yes uv; }; fi
+	else $(call install,.) && { [ ! -x $(BIN)/uv ] || $(BIN)/uv pip uninstall --quiet --python $(BIN)/python uv; }; fi
 	@touch $(LAB_STAMP)
 
 $(DEV_STAMP): pyproject.toml | $(BIN)/python
