@@ -26,10 +26,15 @@ define install
 if $(BIN)/python -m pip install --quiet uv >/dev/null 2>&1 && $(BIN)/uv pip install --quiet --python $(BIN)/python $(1); then echo "installed $(1) with uv"; else echo "uv unavailable or failed: installing $(1) with pip (slower)"; $(BIN)/python -m pip install --quiet --upgrade pip && $(BIN)/python -m pip install --quiet $(1); fi
 endef
 
-$(LAB_STAMP): pyproject.toml $(PACKAGE_FILES) | $(BIN)/python
-	@if [ -f $(DEV_STAMP) ]; then $(MAKE) --no-print-directory $(DEV_STAMP); \
-	else $(call install,.) && { [ ! -x $(BIN)/uv ] || $(BIN)/uv pip uninstall --quiet --python $(BIN)/python uv; }; fi
+ifneq ($(wildcard $(DEV_STAMP)),)
+# make test's set-up is there: it has all that make lab needs, once it is up to date.
+$(LAB_STAMP): $(DEV_STAMP)
 	@touch $(LAB_STAMP)
+else
+$(LAB_STAMP): pyproject.toml $(PACKAGE_FILES) | $(BIN)/python
+	@$(call install,.) && { [ ! -x $(BIN)/uv ] || $(BIN)/uv pip uninstall --quiet --python $(BIN)/python uv; }
+	@touch $(LAB_STAMP)
+endif
 
 $(DEV_STAMP): pyproject.toml | $(BIN)/python
 	@$(call install,-e ".[dev]")
