@@ -55,9 +55,7 @@ def test_every_notebook_has_a_page_with_its_figures(site):
         assert page.exists(), f"no page for {nb.name}"
         html = page.read_text()
         assert f'href="notebooks/{nb.stem}.html"' in index, f"{nb.stem} not linked from the index"
-        if nb.stem == "00_index":
-            continue
-        # Executed: figures are embedded images written by the build.
+        # Executed: figures are embedded images written by the build (00's first task too).
         figures = re.findall(
             r'<img[^>]+src="(?:\.\./)?_images/[^"]+"|<img[^>]+src="data:image/png', html
         )

@@ -12,7 +12,7 @@ import pytest
 from nbclient import NotebookClient
 
 ROOT = Path(__file__).resolve().parents[1]
-# 00_index is a road map without randomness; 01-06 each seed everything from SEED.
+# 00_index has no randomness (its first task is exact DP); the others seed all from SEED.
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("0[1-9]_*.ipynb"))
 SEEDS = (3, 8)  # two seeds other than the default 0, both in the promised range 0-9
 MEMORY_BUDGET_MB = 600  # docs/speed.md: every notebook's kernel stays below this
