@@ -44,9 +44,10 @@ $(DEV_STAMP): pyproject.toml | $(BIN)/python
 lab: $(LAB_STAMP)
 	$(BIN)/jupyter lab notebooks/00_index.ipynb $$([ "$$(id -u)" = 0 ] && echo --allow-root) $(LAB_ARGS)
 
-# The course's Binder links for this clone's GitHub remote (README "Binder").
-binder-links: $(LAB_STAMP)
-	$(BIN)/mqteach binder-links
+# The course's Binder links for this clone's GitHub remote (README "Binder"): mqteach/binder.py
+# needs only the standard library, so it runs before anything is installed.
+binder-links:
+	@$(PYTHON) -c 'import importlib.util as u, sys; s = u.spec_from_file_location("binder", "mqteach/binder.py"); m = u.module_from_spec(s); s.loader.exec_module(m); sys.exit(m.main(sys.argv[1:]))' $(ARGS)
 
 lint: $(DEV_STAMP)
 	$(BIN)/ruff check .

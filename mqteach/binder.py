@@ -132,3 +132,22 @@ def run(args) -> int:
         print(f"course (JupyterLab): {found['course']}")
         print(f"demo (Voila):        {found['demo']}")
     return 0
+
+
+def main(argv=None) -> int:
+    """``make binder-links``: this module alone, loaded from its file by any Python 3.10+
+    (it needs only the standard library, so nothing has to be installed first)."""
+    import argparse
+    import sys
+
+    parser = argparse.ArgumentParser(
+        prog="mqteach binder-links",
+        description="print the Binder links (course, demo) of this clone's GitHub remote",
+    )
+    add_arguments(parser)
+    args = parser.parse_args(argv)
+    try:
+        return run(args)
+    except ValueError as exc:
+        print(f"mqteach binder-links: error: {exc}", file=sys.stderr)
+        return 1

@@ -3,6 +3,7 @@ into the student release's README by ``make student``."""
 
 from __future__ import annotations
 
+import os
 import subprocess
 
 import pytest
@@ -143,11 +144,32 @@ def test_make_student_writes_the_links_into_the_release_readme(tmp_path, monkeyp
     assert "keeps no Binder links: no git remote 'origin'" in capsys.readouterr().err
 
 
-def test_make_binder_links_is_a_target():
-    dry = subprocess.run(
-        ["make", "-n", "-W", "pyproject.toml", "binder-links", "VENV=/nonexistent/v"],
-        cwd=ROOT,
+def test_make_binder_links_runs_before_anything_is_installed(tmp_path):
+    """`make binder-links` loads mqteach/binder.py alone (no numpy, no venv), in the clone."""
+    repo = _clone(tmp_path, "https://github.com/ada/mq-course.git")
+    (repo / "mqteach").mkdir()
+    (repo / "mqteach" / "binder.py").write_text((ROOT / "mqteach" / "binder.py").read_text())
+    (repo / "Makefile").write_text((ROOT / "Makefile").read_text())
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    done = subprocess.run(
+        ["make", "--no-print-directory", "binder-links", "PYTHON=python3", "VENV=/nonexistent/v"],
+        cwd=repo,
         capture_output=True,
         text=True,
+        env=env,
     )
-    assert "/nonexistent/v/bin/mqteach binder-links" in dry.stdout, dry.stdout + dry.stderr
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines() == [
+        f"course (JupyterLab): {COURSE}",
+        f"demo (Voila):        {DEMO}",
+    ]
+    subprocess.run(["git", "-C", str(repo), "remote", "remove", "origin"], check=True)
+    done = subprocess.run(
+        ["make", "binder-links", "PYTHON=python3"],
+        cwd=repo,
+        capture_output=True,
+        text=True,
+        env=env,
+    )
+    assert done.returncode != 0 and "no git remote 'origin'" in done.stderr
+    assert "Traceback" not in done.stderr
