@@ -21,9 +21,11 @@ $(BIN)/python:
 	    echo "python -m venv failed (on Debian/Ubuntu: apt-get install python3-venv); trying virtualenv"; \
 	    $(PYTHON) -m pip install --user --quiet virtualenv && $(PYTHON) -m virtualenv $(VENV); }
 
-# $(call install,SPEC): uv if it can be bootstrapped into the venv, else pip.
+# $(call install,SPEC): uv if it can be bootstrapped into the venv, else pip
+# (INSTALLER=pip skips uv: make lab INSTALLER=pip).
+INSTALLER ?= uv
 define install
-if $(BIN)/python -m pip install --quiet uv >/dev/null 2>&1 && $(BIN)/uv pip install --quiet --python $(BIN)/python $(1); then echo "installed $(1) with uv"; else echo "uv unavailable or failed: installing $(1) with pip (slower)"; $(BIN)/python -m pip install --quiet --upgrade pip && $(BIN)/python -m pip install --quiet $(1); fi
+if [ "$(INSTALLER)" != pip ] && $(BIN)/python -m pip install --quiet uv >/dev/null 2>&1 && $(BIN)/uv pip install --quiet --python $(BIN)/python $(1); then echo "installed $(1) with uv"; else echo "uv unavailable or failed: installing $(1) with pip (slower)"; $(BIN)/python -m pip install --quiet --upgrade pip && $(BIN)/python -m pip install --quiet $(1); fi
 endef
 
 ifneq ($(wildcard $(DEV_STAMP)),)
