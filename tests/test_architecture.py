@@ -31,7 +31,7 @@ LAYERS = [
     (
         "base",
         ["mqteach.validation", "mqteach._checks", "mqteach.outputs", "mqteach._moved"]
-        + ["mqteach.parallel"],
+        + ["mqteach.parallel", "mqteach.binder"],
     ),
     ("model", ["mqteach.model"]),  # what the world is
     ("exact", ["mqteach.exact"]),  # the answers known exactly
@@ -48,7 +48,8 @@ LAYERS = [
     (
         "commands",
         ["mqteach", "mqteach.__main__", "mqteach.cli", "mqteach.argtypes", "mqteach.warmup"]
-        + ["mqteach.binder"]  # `mqteach binder-links`
+        # (mqteach.binder, `mqteach binder-links`, is in base: the standard library only,
+        # and the release (grading) writes its links)
         + ["mqteach.study.reproduce", "mqteach.driftworld.cli"]
         + ["mqteach.grading.cli", "mqteach.grading.__main__"],
     ),

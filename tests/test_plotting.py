@@ -52,6 +52,7 @@ def test_strategy_colors_cover_every_method_and_differ():
         "OMPL",
         "replanning A*",
         "learned",
+        "linear-q",
     }
     assert set(P.STRATEGY_COLORS) == names
     assert len(set(P.STRATEGY_COLORS.values())) == len(names)

@@ -39,6 +39,8 @@ import math
 import numpy as np
 
 from .._checks import check_nonnegative, check_weights
+from ..learn.approx import LINEAR_STRATEGY
+from ..learn.config import DEFAULT_GAMMA, DEFAULT_WEIGHTS
 from ..learn.splitmix import uniform
 from ..model.actions import MOVES_8
 from .currents import make_current
@@ -245,6 +247,7 @@ class ApproximatePolicy:
 TILE = 4.0  # m, the side of a tile (the default of train_approximate)
 TILINGS = 8
 EPISODES = 400
+MAX_MOVES = 150  # one-second moves per training episode (the continuous world's time limit)
 ALPHA = 0.3  # before the division by the 8 active features
 
 
@@ -252,15 +255,15 @@ def train_approximate(
     world,
     current: str = "double-gyre",
     strength: float = 1.0,
-    weights=(0.5, 0.5),
+    weights=DEFAULT_WEIGHTS,
     seed: int = 0,
     episodes: int = EPISODES,
     alpha: float = ALPHA,
     tile: float = TILE,
     tilings: int = TILINGS,
-    strategy="adaptive-epsilon",
-    gamma: float = 0.95,
-    max_steps: int = 150,
+    strategy=LINEAR_STRATEGY,
+    gamma: float = DEFAULT_GAMMA,
+    max_steps: int = MAX_MOVES,
     robot: Robot | None = None,
     progress: bool = False,
     label: str = "linear-q",

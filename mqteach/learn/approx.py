@@ -39,10 +39,17 @@ import numpy as np
 
 from ..model.sof import normalise_weights, sof_of
 from ..validation import check_positive_int, check_probability, short_repr
+from .config import DEFAULT_ALPHA, DEFAULT_GAMMA, DEFAULT_MAX_STEPS, DEFAULT_WEIGHTS
 from .selection import greedy_action
 from .splitmix import key_from, uniform, wrapping
 from .strategies import make_strategy, select_action
 from .td import target
+
+# The linear learner's own defaults where the tabular ones do not fit: annealed epsilon
+# (the features generalise, so a greedy-leaning late phase is cheap), and fewer episodes
+# than the grid's 1000 (one update moves every state that shares a tile).
+LINEAR_STRATEGY = "adaptive-epsilon"
+LINEAR_EPISODES = 300
 
 
 def q_values(W, index, value) -> np.ndarray:
@@ -218,13 +225,13 @@ class LinearResult:
 def train_linear(
     env,
     features,
-    weights=(0.5, 0.5),
-    strategy="adaptive-epsilon",
-    episodes: int = 300,
-    alpha: float = 0.5,
-    gamma: float = 0.95,
+    weights=DEFAULT_WEIGHTS,
+    strategy=LINEAR_STRATEGY,
+    episodes: int = LINEAR_EPISODES,
+    alpha: float = DEFAULT_ALPHA,
+    gamma: float = DEFAULT_GAMMA,
     seed=0,
-    max_steps: int = 1000,
+    max_steps: int = DEFAULT_MAX_STEPS,
     initial_weights=None,
     progress: bool = False,
 ) -> LinearResult:

@@ -18,7 +18,7 @@ STRATEGY_COLORS = {
 }
 # Labels that name no strategy get one of these, chosen from the label's checksum
 # so that a label keeps its colour across figures and sessions.
-_EXTRA_COLORS = ("#bcbd22", "#7f7f7f", "#008080", "#800000", "#000075", "#f032e6", "#808000")
+_EXTRA_COLORS = ("#7f7f7f", "#008080", "#800000", "#000075", "#f032e6", "#808000")
 START_COLOR = "#2ca02c"
 GOAL_COLOR = "#d4a017"
 OBSTACLE_COLOR = "#222222"
