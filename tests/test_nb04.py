@@ -72,14 +72,14 @@ def test_assignment_source():
     check_source(
         NAME,
         [
-            ("q6", 2, True),
-            ("q1", 3, False),
+            ("q1", 2, True),
             ("q2", 3, False),
-            ("q3", 2, False),
-            ("q8", 4, False),
+            ("q3", 3, False),
             ("q4", 2, False),
-            ("q5", 3, True),
-            ("q7", 1, False),
+            ("q5", 4, False),
+            ("q6", 2, False),
+            ("q7", 3, True),
+            ("q8", 1, False),
         ],
     )
 
@@ -89,14 +89,14 @@ def test_student_notebook_has_no_hidden_tests():
     text = "\n".join("".join(c["source"]) for c in student["cells"])
     tests = student["metadata"]["otter"]["tests"]
     assert set(tests) == {q["name"] for q in questions(ROOT / "instructor" / f"{NAME}.ipynb")} - {
-        "q5",
-        "q6",
+        "q7",
+        "q1",
     }
     assert all(not case["hidden"] for t in tests.values() for case in t["suites"][0]["cases"])
-    assert "np.linalg.solve(np.eye(live.sum())" not in text  # q2's answer
-    assert "d0 / (d0 - d1)" not in text  # q3's answer
-    assert "np.argsort(-pts[:, 0]" not in text  # q8's answer
-    assert 'q7_answer = "a"' not in text and "q7_answer = ..." in text
+    assert "np.linalg.solve(np.eye(live.sum())" not in text  # q3's answer
+    assert "d0 / (d0 - d1)" not in text  # q4's answer
+    assert "np.argsort(-pts[:, 0]" not in text  # q5's answer
+    assert 'q8_answer = "a"' not in text and "q8_answer = ..." in text
 
 
 @cache
@@ -246,7 +246,7 @@ def test_chebyshev_caveats():
 
 
 def test_weight_sweep_of_question_8():
-    """q8's sweep on the default map: w = 1 gives the dominated (-20, 0) point, which the
+    """q5's sweep on the default map: w = 1 gives the dominated (-20, 0) point, which the
     answer drops; every other point is one of the CCS."""
     _, mdp = model()
     front = pareto_front(mdp, GAMMA)

@@ -67,14 +67,14 @@ def test_assignment_source():
     check_source(
         "06_drift_world",
         [
-            ("q4", 2, False),
+            ("q1", 2, False),
             ("q2", 2, False),
-            ("q1", 4, False),
-            ("q7", 1, False),
-            ("q3", 3, False),
-            ("q8", 3, False),
-            ("q6", 2, True),
-            ("q5", 3, True),
+            ("q3", 4, False),
+            ("q4", 1, False),
+            ("q5", 3, False),
+            ("q6", 3, False),
+            ("q7", 2, True),
+            ("q8", 3, True),
         ],
     )
 
