@@ -141,6 +141,10 @@ def test_library_uses_flag_the_librarys_own_answer():
         (2, "uses mqteach's greedy_action"),
     ]
     assert library_uses(nb, set()) == []
+    # scoped to the answers' functions: the teaching cells may use the library
+    scoped = [(f.cell, f.message) for f in library_uses(nb, {"greedy_action"}, {"pick"})]
+    assert scoped == [(1, "calls mqteach's g")]
+    assert library_uses(nb, {"greedy_action"}, {"mine"}) == []
 
 
 def test_scan_flags_the_means_of_tampering_not_teaching_code():

@@ -162,9 +162,10 @@ def grade_one(
     notes = [f"code check: {f}" for f in scan_notebook(nb)]
     for q in assignment.auto:
         names = {n for t in assignment.tests[q] for n in t.library}
+        answers = {t.call for t in assignment.tests[q] if t.call}
         notes += [
-            f"{q}: the notebook {f.message} (cell {f.cell}), the answer itself?"
-            for f in library_uses(nb, names)
+            f"{q}: the answer {f.message} (cell {f.cell}), the method it was asked to write"
+            for f in library_uses(nb, names, answers)
         ]
     try:
         verdict = judge(path, assignment, sandbox, limits, slot)

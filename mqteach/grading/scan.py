@@ -284,33 +284,50 @@ def scan_notebook(nb) -> list[Finding]:
     return scan_cells(cells)
 
 
-def library_uses(nb, names) -> list[Finding]:
+def library_uses(nb, names, functions=None) -> list[Finding]:
     """Where a notebook's code uses one of the mqteach functions ``names`` (``mqteach.x``,
-    ``from mqteach... import x``, an alias of either): a flag for the instructor."""
+    ``from mqteach... import x``, an alias of either): a flag for the instructor.
+
+    With ``functions`` (the answers' function names), only uses inside those functions'
+    bodies count: the teaching cells may call the library; the answer asked to write it."""
     names = set(names)
     if not names:
         return []
     found = []
     from_mqteach: set[str] = set()
+    trees = []
     for index, c in enumerate(nb["cells"]):
         if c.get("cell_type") != "code":
             continue
         source = c["source"] if isinstance(c["source"], str) else "".join(c["source"])
         try:
-            tree = ast.parse(_python_source(source))
+            trees.append((index, ast.parse(_python_source(source))))
         except SyntaxError:
             continue
+    for _, tree in trees:  # aliases first: an import may come after the answer's cell
         for node in ast.walk(tree):
             if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("mqteach"):
-                for a in node.names:
-                    if a.name in names:
-                        from_mqteach.add(a.asname or a.name)
-                        found.append(Finding(index, node.lineno, f"imports mqteach's {a.name}"))
-            elif isinstance(node, ast.Attribute) and node.attr in names:
-                base = _dotted(node.value)
-                if base.split(".")[0] in ("mqteach", "mq") or base.startswith("mqteach"):
-                    found.append(Finding(index, node.lineno, f"uses mqteach's {node.attr}"))
-            elif isinstance(node, ast.Name) and node.id in from_mqteach:
-                if isinstance(node.ctx, ast.Load):
-                    found.append(Finding(index, node.lineno, f"calls mqteach's {node.id}"))
+                from_mqteach.update(a.asname or a.name for a in node.names if a.name in names)
+    for index, tree in trees:
+        if functions is None:
+            scopes = [tree]
+        else:
+            scopes = [
+                n
+                for n in ast.walk(tree)
+                if isinstance(n, ast.FunctionDef | ast.AsyncFunctionDef) and n.name in functions
+            ]
+        for scope in scopes:
+            for node in ast.walk(scope):
+                if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("mqteach"):
+                    for a in node.names:
+                        if a.name in names:
+                            found.append(Finding(index, node.lineno, f"imports mqteach's {a.name}"))
+                elif isinstance(node, ast.Attribute) and node.attr in names:
+                    base = _dotted(node.value)
+                    if base.split(".")[0] in ("mqteach", "mq") or base.startswith("mqteach"):
+                        found.append(Finding(index, node.lineno, f"uses mqteach's {node.attr}"))
+                elif isinstance(node, ast.Name) and node.id in from_mqteach:
+                    if isinstance(node.ctx, ast.Load):
+                        found.append(Finding(index, node.lineno, f"calls mqteach's {node.id}"))
     return found
