@@ -72,14 +72,15 @@ def test_assignment_source():
     check_source(
         NAME,
         [
-            ("q1", 2, True),
-            ("q2", 3, False),
+            ("q1", 1, False),
+            ("q2", 2, True),
             ("q3", 3, False),
-            ("q4", 2, False),
-            ("q5", 4, False),
-            ("q6", 2, False),
-            ("q7", 3, True),
-            ("q8", 1, False),
+            ("q4", 3, False),
+            ("q5", 2, False),
+            ("q6", 4, False),
+            ("q7", 2, False),
+            ("q8", 3, True),
+            ("q9", 1, False),
         ],
     )
 
@@ -89,14 +90,14 @@ def test_student_notebook_has_no_hidden_tests():
     text = "\n".join("".join(c["source"]) for c in student["cells"])
     tests = student["metadata"]["otter"]["tests"]
     assert set(tests) == {q["name"] for q in questions(ROOT / "instructor" / f"{NAME}.ipynb")} - {
-        "q7",
-        "q1",
+        "q8",
+        "q2",
     }
     assert all(not case["hidden"] for t in tests.values() for case in t["suites"][0]["cases"])
-    assert "np.linalg.solve(np.eye(live.sum())" not in text  # q3's answer
-    assert "d0 / (d0 - d1)" not in text  # q4's answer
-    assert "np.argsort(-pts[:, 0]" not in text  # q5's answer
-    assert 'q8_answer = "a"' not in text and "q8_answer = ..." in text
+    assert "np.linalg.solve(np.eye(live.sum())" not in text  # q4's answer
+    assert "d0 / (d0 - d1)" not in text  # q5's answer
+    assert "np.argsort(-pts[:, 0]" not in text  # q6's answer
+    assert 'q9_answer = "a"' not in text and "q9_answer = ..." in text
 
 
 @cache
@@ -246,7 +247,7 @@ def test_chebyshev_caveats():
 
 
 def test_weight_sweep_of_question_8():
-    """q5's sweep on the default map: w = 1 gives the dominated (-20, 0) point, which the
+    """q6's sweep on the default map: w = 1 gives the dominated (-20, 0) point, which the
     answer drops; every other point is one of the CCS."""
     _, mdp = model()
     front = pareto_front(mdp, GAMMA)

@@ -74,7 +74,8 @@ def test_assignment_source():
             ("q5", 3, False),
             ("q6", 3, False),
             ("q7", 2, True),
-            ("q8", 3, True),
+            ("q8", 1, False),
+            ("q9", 3, True),
         ],
     )
 
