@@ -334,3 +334,16 @@ def test_an_infinite_loop_is_a_timeout_row_and_grading_goes_on(tmp_path):
     )
     assert "timed out after 8 s" in by[f"{FIXTURE}__loop"][0]["question"]
     assert points(by[f"{FIXTURE}__ok"]) == FULL
+
+
+def test_a_venv_under_tmp_is_bound_inside_the_private_tmp(monkeypatch):
+    """The sandbox's fresh /tmp is mounted before the read-only binds, so a checkout and
+    its venv under /tmp (a CI clone there) stay visible in it, not hidden by the tmpfs."""
+    import sys as _sys
+
+    monkeypatch.setattr(_sys, "prefix", "/tmp/clone/.venv")
+    cmd = Bubblewrap("/usr/bin/bwrap").command({}, ["-c", "pass"], 0, Limits())
+    pairs = list(zip(cmd, cmd[1:]))
+    tmpfs = pairs.index(("--tmpfs", "/tmp"))
+    bind = next(i for i, (a, b) in enumerate(pairs) if a == "--ro-bind" and b == "/tmp/clone/.venv")
+    assert tmpfs < bind

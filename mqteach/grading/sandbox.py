@@ -243,6 +243,17 @@ class Bubblewrap(Sandbox):
             cmd.extend(["--ro-bind", src, dest])
             made.add(dest)
 
+        # The private writable places first, then the read-only binds: a venv or a checkout
+        # under /tmp (a CI clone there) is bound inside the fresh tmpfs, not hidden by it.
+        cmd += ["--proc", "/proc", "--dev", "/dev"]
+        for tmp in ("/tmp", HOME):
+            for parent in _parents(tmp):
+                if parent not in made:
+                    cmd.extend(["--perms", "0755", "--dir", parent])
+                    made.add(parent)
+            cmd += ["--perms", "1777", "--size", str(limits.tmpfs), "--tmpfs", tmp]
+            made.add(tmp)
+
         ro("/usr")
         for link in ("/bin", "/sbin", "/lib", "/lib32", "/lib64", "/libx32"):
             if os.path.islink(link):
@@ -261,13 +272,6 @@ class Bubblewrap(Sandbox):
                 cmd += ["--symlink", os.path.realpath(p), p]
         for d in package_dirs():
             ro(str(d), f"{PACKAGE_MOUNT}/{d.name}")
-        cmd += ["--proc", "/proc", "--dev", "/dev"]
-        for tmp in ("/tmp", HOME):
-            for parent in _parents(tmp):
-                if parent not in made:
-                    cmd.extend(["--perms", "0755", "--dir", parent])
-                    made.add(parent)
-            cmd += ["--perms", "1777", "--size", str(limits.tmpfs), "--tmpfs", tmp]
         cmd += ["--perms", "1777", "--size", str(limits.tmpfs), "--tmpfs", WORK]
         for name, src in files.items():
             cmd += ["--ro-bind", str(Path(src).resolve()), f"{WORK}/{name}"]
