@@ -98,7 +98,6 @@ def test_the_road_map_gives_each_notebook_its_own_time():
         # the same minutes, in the same order (45 + 60; 60-90 + an hour; ...)
         mine, theirs = re.findall(r"\d+", rows[number]), re.findall(r"\d+", _own_time(path))
         assert mine == theirs, f"{path.name}: road map says {rows[number]!r}, it says {theirs}"
-    assert "60" in rows["07"]  # the placeholder until notebook 07 states its own
 
 
 def test_the_set_up_check_lists_the_road_map():
