@@ -15,6 +15,9 @@ failing line compares two values, and the test's hint or the error. Public tests
 ever run here, so showing their values gives nothing hidden away.
 ``grader.check("q1", verbose=True)`` shows Otter's full report instead.
 
+One module, a little over 400 lines: it is the whole student-side check, and it must import
+nothing but numpy and the standard library (a student needs no Otter), so it stays whole.
+
 It is feedback, not a grade: a student can patch it or its verdicts at will. Grades
 come only from ``mqteach grade`` (hidden tests in a fresh kernel). Under Otter's
 grading run (``otter run``, Gradescope, ``mqteach grade``) ``check`` does nothing

@@ -19,6 +19,10 @@ processes, CPU seconds, file size and open files; the judge adds the wall-clock 
 output limits. When the runner ends (or is killed) the pid namespace's init ends and
 the kernel kills every process left in it.
 
+One module, over 400 lines: the three backends (bubblewrap, Docker/Podman, none) share
+the limits, the mounts' rules and the kill-after-every-run contract; split, each would
+restate them.
+
 :class:`NoSandbox` (``--no-sandbox``) runs the runner as a plain child process: the
 limits of ``prlimit`` and the process-group kill still apply, nothing else.
 """
