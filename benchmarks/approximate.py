@@ -1,7 +1,13 @@
 """Linear vector Q-learning against the grid, measured in the pymunk drift world (notebook 07).
 
     python -m benchmarks.approximate [--seeds 100] [--training-seeds 5]
-        [--strength 0 1 2 3] [--figure docs/img/approx_sweep.png] [--csv rows.csv]
+        [--strength 0 1 2 3] [--jobs 1] [--figure docs/img/approx_sweep.png] [--csv rows.csv]
+    python -m benchmarks.approximate --notebook
+
+``--notebook`` times only the training notebook 07 does, with the constants of its
+parameters cell, the way it does it: one run at 1 m/s (its section 4), then the
+lineup's other runs at every strength on 2 cores (section 5). Target (issue 19): <= 15 s
+of the notebook's <= 30 s (``python -m benchmarks.notebooks --only 07`` times the whole).
 
 For each strength of the double gyre: the linear policy (``linear-q``: tile-coded
 positions, trained in the kinematic model of the current, :mod:`mqteach.driftworld.approximate`),
@@ -17,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -26,9 +33,34 @@ from mqteach.driftworld import ConstantThrust, make_current, simulate
 from mqteach.driftworld.approximate import KinematicDrift
 from mqteach.driftworld.evaluate import format_table, summarise, sweep
 from mqteach.driftworld.lineup import Lineup, pooled, strategy_of
-from mqteach.splitmix import wrapping
+from mqteach.learn.splitmix import wrapping
 
 CONTROLLERS = ("linear-q", "softmax", "optimal")
+NOTEBOOK = Path(__file__).resolve().parents[1] / "notebooks" / "07_function_approximation.ipynb"
+NOTEBOOK_TRAINING_S = 15.0
+
+
+def notebook_training(world) -> float:
+    """Seconds of notebook 07's training, run as the notebook runs it (module docstring)."""
+    import nbformat
+
+    from mqteach.driftworld.approximate import train_approximate
+
+    nb = nbformat.read(NOTEBOOK, as_version=4)
+    params: dict = {}
+    exec(next(c.source for c in nb.cells if "parameters" in c.metadata.get("tags", [])), params)
+    seeds = [params["TRAINING_SEEDS"] * params["SEED"] + j for j in range(params["TRAINING_SEEDS"])]
+    episodes = params["APPROX_EPISODES"]
+    t0 = time.perf_counter()
+    first, _ = train_approximate(world, "double-gyre", 1.0, seed=seeds[0], episodes=episodes)
+    lineup = Lineup(
+        world, "double-gyre", include=CONTROLLERS, seed=params["SEED"], training_seeds=seeds,
+        approx_episodes=episodes, jobs=2,
+    )  # fmt: skip
+    lineup.trained[("linear-q", 1.0, seeds[0])] = first
+    for s in params["STRENGTHS"]:
+        lineup(s)
+    return time.perf_counter() - t0
 
 
 def seconds_per_simulated_second(world) -> dict:
@@ -59,18 +91,29 @@ def main(argv=None) -> None:
     parser.add_argument("--seeds", type=int, default=100, help="episode seeds per point")
     parser.add_argument("--training-seeds", type=int, default=5)
     parser.add_argument("--strength", type=float, nargs="+", default=[0.0, 1.0, 2.0, 3.0])
+    parser.add_argument("--jobs", type=int, default=1, help="worker processes (-1: every core)")
+    parser.add_argument("--notebook", action="store_true", help="time notebook 07's training only")
     parser.add_argument("--figure", help="save the sweep figure here")
     parser.add_argument("--csv", help="write one row per episode here")
     args = parser.parse_args(argv)
 
     world = ContinuousWorld.from_grid(maps.wei_ni_2019())
+    if args.notebook:
+        from benchmarks._timing import row
+
+        print(row("notebook 07: its training", notebook_training(world), "s", NOTEBOOK_TRAINING_S))
+        return
     cost = seconds_per_simulated_second(world)
     print(
         f"one simulated second: pymunk {1e3 * cost['pymunk']:.2f} ms, kinematic model "
         f"{1e3 * cost['kinematic']:.2f} ms ({cost['pymunk'] / cost['kinematic']:.1f}x cheaper)"
     )
     lineup = Lineup(
-        world, "double-gyre", include=CONTROLLERS, training_seeds=range(args.training_seeds)
+        world,
+        "double-gyre",
+        include=CONTROLLERS,
+        training_seeds=range(args.training_seeds),
+        jobs=args.jobs,
     )
     t0 = time.perf_counter()
     for s in args.strength:
@@ -78,7 +121,9 @@ def main(argv=None) -> None:
     train_s = time.perf_counter() - t0
     runs = len(args.strength) * args.training_seeds
     print(f"training (all strengths, {runs} runs per learner): {train_s:.1f} s")
-    rows = sweep(world, lineup, "double-gyre", strengths=args.strength, seeds=args.seeds)
+    rows = sweep(
+        world, lineup, "double-gyre", strengths=args.strength, seeds=args.seeds, jobs=args.jobs
+    )
     table = summarise(pooled(rows), by=("strength", "controller"))
     per_seed = summarise(rows, by=("strength", "controller"))
     spread: dict = {}

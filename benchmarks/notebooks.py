@@ -1,11 +1,14 @@
 """Every notebook top to bottom in a fresh kernel: seconds and the kernel's peak memory.
 
-Targets (issue 18): each notebook runs in <= 20 s on a quiet machine and its kernel stays
-under 600 MB. The run is the one of ``tests/test_notebook_seeds.py`` (same kernel, same
-memory probe, the default SEED), timed from the client's side: kernel start included, as
-a student's *Run All* after opening the notebook. The load average is printed first: on a
-shared machine the times grow with it; the kernel's CPU time (user + system) beside them
-grows much less.
+Targets: each notebook runs in <= 20 s on a quiet machine (issue 18; 07, the function
+approximation notebook, in <= 30 s, issue 19) and its kernel stays under 600 MB. The run
+is the one of ``tests/test_notebook_seeds.py`` (same kernel, same memory probe, the
+default SEED). *Top to bottom* is what a student waits for after *Restart Kernel and Run
+All*: from the kernel's start to the end of the last cell. The kernel's shutdown is
+printed on a line of its own, untargeted: ipykernel 7 ends a kernel that used joblib's
+worker pool about 2.5 s late (it signals the pool's processes and waits for them), which
+nobody waits for in JupyterLab. The load average is printed first: on a shared machine
+the times grow with it; the kernel's CPU time (user + system) grows much less.
 
 Run: ``python -m benchmarks.notebooks`` (``--only 01 03`` for some of them).
 """
@@ -24,6 +27,7 @@ from benchmarks._timing import row
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGET_S, TARGET_MB = 20.0, 600.0
+TARGETS_S = {"07": 30.0}  # notebooks with a target of their own (issue 19)
 
 
 def main(argv=None) -> int:
@@ -44,16 +48,20 @@ def main(argv=None) -> int:
             seeded = True
         except LookupError:  # 00, the road map: nothing to seed, no probe
             seeded = False
-        t0 = time.perf_counter()
+        t0 = time.time()  # the wall clock: the probe cell reports the end on the same clock
         stats: dict = {}
         peak = run_with(path, stats) if seeded else (execute(path), float("nan"))[1]
-        seconds = time.perf_counter() - t0
-        print(row(f"{path.stem}: top to bottom", seconds, "s", TARGET_S))
+        total = time.time() - t0
+        seconds = stats["end_s"] - t0 if "end_s" in stats else total
+        target = TARGETS_S.get(path.name[:2], TARGET_S)
+        print(row(f"{path.stem}: top to bottom", seconds, "s", target))
+        if "end_s" in stats:
+            print(row(f"{path.stem}: kernel shutdown after it", total - seconds, "s"))
         if "cpu_s" in stats:  # the kernel's own CPU time: what the load does not inflate much
             print(row(f"{path.stem}: kernel CPU time", stats["cpu_s"], "s"))
         if peak == peak:
             print(row(f"{path.stem}: kernel peak", peak, "MB", TARGET_MB))
-        missed += seconds > TARGET_S or peak > TARGET_MB
+        missed += seconds > target or peak > TARGET_MB
     return 1 if missed else 0
 
 

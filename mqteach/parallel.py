@@ -13,6 +13,11 @@ task and however many there are. :func:`run_tasks` runs them:
   (docs/scaling.md).
 
 Results come back in the tasks' order; a tqdm bar counts finished tasks.
+
+Workers receive the tasks in batches of about a quarter of each worker's share
+(:func:`batch_size`): a batch is pickled as one object, so what its tasks share
+(a world, a lineup's controllers) travels once per batch, not once per task. A
+drift-world sweep's 80 tasks each carried the same 1 MB of controllers.
 """
 
 from __future__ import annotations
@@ -20,6 +25,14 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable, Iterator
 
 from .validation import check_jobs
+
+BATCHES_PER_WORKER = 4  # enough to even out tasks of unequal length, few enough to share
+
+
+def batch_size(n_tasks: int, workers: int) -> int:
+    """Tasks per batch sent to a worker: ``n_tasks / (BATCHES_PER_WORKER * workers)``,
+    at least 1."""
+    return max(1, n_tasks // (BATCHES_PER_WORKER * max(1, workers)))
 
 
 def run_tasks(fn: Callable, tasks: Iterable[tuple], jobs: int = 1, on_result=None) -> Iterator:
@@ -30,9 +43,11 @@ def run_tasks(fn: Callable, tasks: Iterable[tuple], jobs: int = 1, on_result=Non
     if jobs == 1:
         results = (fn(*task) for task in tasks)
     else:
-        from joblib import Parallel, delayed
+        from joblib import Parallel, delayed, effective_n_jobs
 
-        parallel = Parallel(n_jobs=jobs, return_as="generator")
+        tasks = list(tasks)
+        size = batch_size(len(tasks), effective_n_jobs(jobs))
+        parallel = Parallel(n_jobs=jobs, return_as="generator", batch_size=size)
         results = parallel(delayed(fn)(*task) for task in tasks)
     for result in results:
         if on_result is not None:
@@ -40,4 +55,4 @@ def run_tasks(fn: Callable, tasks: Iterable[tuple], jobs: int = 1, on_result=Non
         yield result
 
 
-__all__ = ["run_tasks"]
+__all__ = ["BATCHES_PER_WORKER", "batch_size", "run_tasks"]

@@ -82,6 +82,37 @@ def test_max_frames_and_gif(setup, tmp_path):
         animate_episodes(world, water, [])
 
 
+def _frames(html: str) -> list:
+    import base64
+    import io
+    import re
+
+    from PIL import Image
+
+    pngs = re.findall(r'data:image/png;base64,([^"]+)"', html.replace("\\\n", ""))
+    return [np.asarray(Image.open(io.BytesIO(base64.b64decode(p)))) for p in pngs]
+
+
+def test_player_shows_the_frames_of_to_jshtml(setup):
+    """player() draws each frame once: the same pictures as matplotlib's to_jshtml."""
+    import warnings
+
+    from mqteach.driftworld.animate import player
+
+    world, water, ctrls = setup
+    ours = side_by_side(world, water, ctrls, seed=2, max_frames=6, dpi=40, time_limit=15.0)
+    theirs = side_by_side(world, water, ctrls, seed=2, max_frames=6, dpi=40, time_limit=15.0)
+    html = player(ours).data
+    a, b = _frames(html), _frames(theirs.to_jshtml(default_mode="once"))
+    assert len(a) == len(b) == len(ours.frame_steps) == 6
+    assert all(np.array_equal(x, y) for x, y in zip(a, b, strict=True))
+    assert len({x.tobytes() for x in a}) == 6  # the robots move: six different pictures
+    assert html.count("= new Animation(frames, img_id, slider_id,") == 1  # matplotlib's player
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ours.__del__()  # drawn, so no "deleted without rendering" warning
+
+
 def test_static_figures(setup):
     world, water, ctrls = setup
     fig = plot_current(water, kind="streamlines", t=3.0)

@@ -76,6 +76,27 @@ def test_one_policy_per_training_seed(world):
     assert ("optimal", 0.3) in lineup.trained  # one optimal policy, whatever the seeds
 
 
+def test_training_on_two_workers_gives_the_same_policies(world):
+    kw = dict(include=("softmax", "linear-q", "optimal"), episodes=150, approx_episodes=8)
+    one = Lineup(world, "double-gyre", training_seeds=(0, 4), **kw)(1.0)
+    two = Lineup(world, "double-gyre", training_seeds=(0, 4), jobs=2, **kw)(1.0)
+    assert list(one) == list(two) == [
+        "softmax (seed 0)", "softmax (seed 4)", "linear-q (seed 0)", "linear-q (seed 4)", "optimal"
+    ]  # fmt: skip
+    for label in ("softmax (seed 0)", "softmax (seed 4)", "optimal"):
+        np.testing.assert_array_equal(one[label].Q, two[label].Q)
+    for label in ("linear-q (seed 0)", "linear-q (seed 4)"):
+        np.testing.assert_array_equal(one[label].W, two[label].W)
+    assert not np.array_equal(one["linear-q (seed 0)"].W, one["linear-q (seed 4)"].W)
+
+
+def test_bad_jobs(world):
+    with pytest.raises(ValueError, match=r"jobs must be an integer in \[1, .*got 0"):
+        Lineup(world, include=("softmax",), jobs=0)
+    with pytest.raises(TypeError, match="jobs must be an integer"):
+        Lineup(world, include=("softmax",), jobs=1.5)
+
+
 def test_bad_training_seeds(world):
     with pytest.raises(ValueError, match="distinct"):
         Lineup(world, include=("softmax",), training_seeds=(1, 1))

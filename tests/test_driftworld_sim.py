@@ -207,3 +207,26 @@ def test_bad_robot_and_simulation_input():
     other = make(OPEN)
     with pytest.raises(ValueError, match="same world"):
         simulate(other, water, ConstantThrust())
+
+
+def test_chipmunk_calls_give_the_trajectory_of_pymunks_api(monkeypatch):
+    """The loop's direct Chipmunk calls against pymunk's properties and Space.step: the
+    same positions, thrusts and contacts bit for bit, in a run with collisions."""
+    import importlib
+
+    from mqteach.driftworld import ReplanningAStar
+
+    sim = importlib.import_module("mqteach.driftworld.simulate")  # the module, not the function
+
+    world = ContinuousWorld.from_grid(mqteach.maps.wei_ni_2019())
+    water = make_current("double-gyre", world, 2.5, seed=5)
+    episodes = {}
+    for chipmunk in (True, False):
+        monkeypatch.setattr(sim, "CHIPMUNK_CALLS", chipmunk)
+        episodes[chipmunk] = simulate(world, water, ReplanningAStar(world), seed=5, time_limit=40.0)
+    fast, public = episodes[True], episodes[False]
+    assert fast.metrics["collisions"] > 0  # the comparison covers contacts
+    assert np.array_equal(fast.positions, public.positions)
+    assert np.array_equal(fast.thrusts, public.thrusts)
+    assert np.array_equal(fast.collision_counts, public.collision_counts)
+    assert fast.metrics["contact_time"] == public.metrics["contact_time"]

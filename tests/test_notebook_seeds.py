@@ -18,6 +18,7 @@ SEEDS = (3, 8)  # two seeds other than the default 0, both in the promised range
 MEMORY_BUDGET_MB = 600  # docs/speed.md: every notebook's kernel stays below this
 MEMORY_MARK = "MQTEACH_PEAK_RSS_MB="
 CPU_MARK = "MQTEACH_CPU_S="
+END_MARK = "MQTEACH_END_S="  # the wall clock (time.time()) when the last cell ended
 
 
 def parameters_cell(nb) -> int:
@@ -30,7 +31,9 @@ def parameters_cell(nb) -> int:
 def run_with(path: Path, stats: dict | None = None, **params):
     """Execute ``path`` in a fresh kernel with ``params`` overriding its parameters cell;
     return the kernel's peak resident memory in MB (``stats``, if given, also receives the
-    kernel's CPU seconds, user + system, under "cpu_s")."""
+    kernel's CPU seconds, user + system, under "cpu_s", and the wall-clock time
+    (``time.time()``) at which the notebook's last cell ended, under "end_s": the
+    kernel's shutdown comes after it)."""
     nb = nbformat.read(path, as_version=4)
     i = parameters_cell(nb)
     injected = "\n".join(f"{k} = {v!r}" for k, v in params.items())
@@ -50,7 +53,8 @@ def run_with(path: Path, stats: dict | None = None, **params):
             "    _mb = _r.getrusage(_r.RUSAGE_SELF).ru_maxrss / 2**20\n"
             f"print({MEMORY_MARK!r} + str(_mb))\n"
             "_u = _r.getrusage(_r.RUSAGE_SELF)\n"
-            f"print({CPU_MARK!r} + str(_u.ru_utime + _u.ru_stime))"
+            f"print({CPU_MARK!r} + str(_u.ru_utime + _u.ru_stime))\n"
+            f"import time as _t; print({END_MARK!r} + repr(_t.time()))"
         )
     )
     resources = {"metadata": {"path": str(path.parent)}}
@@ -60,6 +64,8 @@ def run_with(path: Path, stats: dict | None = None, **params):
         if MEMORY_MARK in text:
             if stats is not None and CPU_MARK in text:
                 stats["cpu_s"] = float(text.split(CPU_MARK, 1)[1].split()[0])
+            if stats is not None and END_MARK in text:
+                stats["end_s"] = float(text.split(END_MARK, 1)[1].split()[0])
             return float(text.split(MEMORY_MARK, 1)[1].split()[0])
     raise AssertionError("the memory probe printed nothing")
 

@@ -10,7 +10,7 @@ from mqteach.driftworld import ConstantThrust
 from mqteach.driftworld.controllers import PlanFollower
 from mqteach.driftworld.evaluate import evaluate, sweep
 from mqteach.experiment import run_experiment
-from mqteach.parallel import run_tasks
+from mqteach.parallel import BATCHES_PER_WORKER, batch_size, run_tasks
 
 
 @pytest.fixture(scope="module")
@@ -69,6 +69,21 @@ def test_run_tasks_keeps_the_order():
         1, 3, 9, 27, 81
     ]  # fmt: skip
     assert got == [1, 3, 9, 27, 81]
+
+
+def test_batch_size_gives_each_worker_a_few_batches():
+    assert BATCHES_PER_WORKER == 4
+    assert batch_size(80, 2) == 10  # the drift sweep of notebook 06: 8 batches of 10
+    assert batch_size(7, 2) == 1  # fewer tasks than batches: one task each
+    assert batch_size(0, 2) == 1
+    assert batch_size(100, 0) == 25  # a backend that reports no workers: taken as one
+
+
+def test_batched_tasks_come_back_in_order_once_each():
+    tasks = [(k, 2) for k in range(97)]  # batches of 12 and a ragged last one
+    got = []
+    assert list(run_tasks(pow, tasks, jobs=2, on_result=got.append)) == [k * k for k in range(97)]
+    assert got == [k * k for k in range(97)]
 
 
 def test_experiment_is_the_same_for_every_jobs(grid):

@@ -103,6 +103,7 @@ def animate_episodes(
     fig.set_layout_engine("none")
     _freeze_background(fig, axes, [*arrows, *robots, *traces, *titles])
     anim = FuncAnimation(fig, update, frames=frames, interval=interval, blit=False)
+    anim.draw_frame = update  # player() draws each frame once with it
     anim.episodes = eps
     anim.frame_steps = frames
     anim.artists = {"robots": robots, "traces": traces, "titles": titles, "arrows": arrows}
@@ -145,10 +146,49 @@ def side_by_side(world, current, controllers, seed: int = 0, robot=None, **kwarg
 
 def player(anim, default_mode: str = "once"):
     """The animation as an interactive HTML player for a notebook (play, pause,
-    step, speed and a frame slider: matplotlib's ``to_jshtml``)."""
+    step, speed and a frame slider: matplotlib's ``to_jshtml`` page).
+
+    An animation of :func:`animate_episodes` is drawn once per frame and encoded as
+    PNG straight from the canvas (``to_jshtml`` draws each frame three times: about
+    2.5x slower); any other FuncAnimation goes through ``to_jshtml``."""
     from IPython.display import HTML
 
-    return HTML(anim.to_jshtml(default_mode=default_mode))
+    if getattr(anim, "draw_frame", None) is None:
+        return HTML(anim.to_jshtml(default_mode=default_mode))
+    return HTML(_jshtml(anim, default_mode))
+
+
+def _jshtml(anim, default_mode: str) -> str:
+    """matplotlib's HTMLWriter page, its frames drawn once each on the Agg canvas."""
+    import tempfile
+    from pathlib import Path
+
+    from matplotlib.animation import HTMLWriter
+
+    class _CanvasFrames(HTMLWriter):
+        def grab_frame(self, **savefig_kwargs):
+            import base64
+            from io import BytesIO
+
+            from PIL import Image
+
+            canvas = self.fig.canvas
+            canvas.draw()
+            png = BytesIO()
+            Image.fromarray(np.asarray(canvas.buffer_rgba())).save(png, format="png")
+            self._saved_frames.append(base64.encodebytes(png.getvalue()).decode("ascii"))
+
+    fig = anim._fig  # FuncAnimation keeps its figure there (no public name for it)
+    writer = _CanvasFrames(fps=1000 / anim._interval, embed_frames=True, default_mode=default_mode)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp, "player.html")
+        writer.setup(fig, path, dpi=fig.dpi)
+        for frame in anim.frame_steps:
+            anim.draw_frame(frame)
+            writer.grab_frame()
+        writer.finish()
+        anim._draw_was_started = True  # drawn: no "deleted without rendering" warning
+        return path.read_text()
 
 
 def save_gif(anim, path, fps: int = 15, dpi: int | None = None) -> str:

@@ -92,16 +92,17 @@ class Current:
         self._phase_rng, gust_rng = rng.spawn(2)
         sigma = self.gust * self.strength
         n = int(GUST_HORIZON / GUST_DT) + 1
-        g = np.zeros((n, 2))
         # Exact OU transition over GUST_DT: g' = g e^{-dt/tau} + sigma sqrt(1 - e^{-2 dt/tau}) N.
         decay = math.exp(-GUST_DT / GUST_TAU)
         kick = sigma * math.sqrt(1.0 - decay**2)
-        noise = gust_rng.standard_normal((n, 2))
-        g[0] = sigma * noise[0]  # start in the stationary distribution
-        for i in range(1, n):
-            g[i] = decay * g[i - 1] + kick * noise[i]
-        self._gust = g.tolist()
-        self._gust_arr = g
+        noise = gust_rng.standard_normal((n, 2)).tolist()
+        gu, gv = sigma * noise[0][0], sigma * noise[0][1]  # the stationary distribution
+        g = [(gu, gv)]
+        for nu, nv in noise[1:]:  # floats, not array rows: the same IEEE sums, 6x faster
+            gu, gv = decay * gu + kick * nu, decay * gv + kick * nv
+            g.append((gu, gv))
+        self._gust = g
+        self._gust_arr = np.array(g)
 
     def gust_at(self, t: float) -> tuple[float, float]:
         """The uniform gust velocity at time t >= 0 s (linear interpolation of the samples)."""

@@ -28,6 +28,7 @@ from importlib import import_module
 
 from .._checks import _show, check_flag, check_positive_int, check_real, check_seed, check_weights
 from ..learn.config import DEFAULT_EPISODES, DEFAULT_WEIGHTS
+from ..validation import check_jobs
 from .controllers import LearnedPolicy, PlanFollower, ReplanningAStar
 from .currents import make_current
 from .discretise import discretise
@@ -84,6 +85,9 @@ class Lineup:
         skip_unavailable: leave out the controllers that cannot be built here
             (:func:`unavailable`: OMPL without its wheel) instead of failing when
             they are built; ``left_out`` maps each one left out to the reason.
+        jobs: worker processes that train a strength's policies side by side
+            (:func:`mqteach.parallel.run_tasks`; -1: one per core). Each run has its
+            own seed, so the policies are the same for every ``jobs``.
 
     Attributes:
         include: the entries built, in order (without those left out).
@@ -107,6 +111,7 @@ class Lineup:
         skip_unavailable: bool = False,
         training_seeds=None,
         approx_episodes: int | None = None,
+        jobs: int = 1,
     ):
         allowed = (*STATIC, *LEARNED, *APPROXIMATE, "optimal")
         include = tuple(include)
@@ -117,6 +122,7 @@ class Lineup:
             )
         make_current(current, world, 0.0)  # validate the name now
         skip_unavailable = check_flag("skip_unavailable", skip_unavailable)
+        self.jobs = check_jobs("jobs", jobs)
         from ..learn.learner import check_run_memory
 
         episodes = check_positive_int("episodes", episodes)
@@ -203,49 +209,38 @@ class Lineup:
         if not wanted:
             return out
         grid = self.grid_for(strength)
+        runs = []  # (key in self.trained, training seed, controller label, strategy)
         for label in wanted:
             if label == "optimal" or self.training_seeds is None:
-                runs = [((label, strength), self.seed, label)]
+                runs.append(((label, strength), self.seed, label, label))
             else:
-                runs = [
-                    ((label, strength, t), t, f"{label} (seed {t})") for t in self.training_seeds
+                runs += [
+                    ((label, strength, t), t, f"{label} (seed {t})", label)
+                    for t in self.training_seeds
                 ]
-            for key, seed, name in runs:
-                if key not in self.trained:
-                    self.trained[key] = self._solve(grid, label, seed, strength)
-                if label in APPROXIMATE:
-                    from .approximate import ApproximatePolicy
+        self._train([(key, label, seed) for key, seed, _, label in runs], grid, strength)
+        for key, _, name, label in runs:
+            res = self.trained[key]
+            if label in APPROXIMATE:
+                from .approximate import ApproximatePolicy
 
-                    res = self.trained[key]
-                    out[name] = ApproximatePolicy(res.W, res.features, self.weights, label=name)
-                    continue
-                out[name] = LearnedPolicy(
-                    self.trained[key].Q, self.weights, world=self.world, label=name
-                )
+                out[name] = ApproximatePolicy(res.W, res.features, self.weights, label=name)
+            else:
+                out[name] = LearnedPolicy(res.Q, self.weights, world=self.world, label=name)
         return out
 
-    def _solve(self, grid, label: str, seed: int, strength: float):
-        if label in APPROXIMATE:
-            from .approximate import EPISODES, train_approximate
+    def _train(self, runs, grid, strength: float) -> None:
+        """Fill ``self.trained`` for the runs ``(key, label, seed)`` not trained yet,
+        ``self.jobs`` at a time."""
+        from ..parallel import run_tasks
 
-            episodes = EPISODES if self.approx_episodes is None else self.approx_episodes
-            result, _ = train_approximate(
-                self.world,
-                self.current,
-                strength,
-                weights=self.weights,
-                seed=seed,
-                episodes=episodes,
-                robot=self.robot,
-            )
-            return result
-        if label == "optimal":
-            from ..exact.dp import value_iteration
-
-            return value_iteration(grid.mdp, self.weights)
-        from ..learn.learner import train
-
-        return train(grid, weights=self.weights, strategy=label, episodes=self.episodes, seed=seed)
+        missing = [(key, label, seed) for key, label, seed in runs if key not in self.trained]
+        settings = (self.world, self.current, strength, grid, self.weights, self.episodes,
+                    self.approx_episodes, self.robot)  # fmt: skip
+        tasks = [(label, seed, *settings) for _, label, seed in missing]
+        jobs = 1 if len(tasks) < 2 else self.jobs  # one run: no workers to start
+        for (key, _, _), result in zip(missing, run_tasks(_solve, tasks, jobs), strict=True):
+            self.trained[key] = result
 
     def __call__(self, strength: float) -> dict:
         static = self._static_controllers()
@@ -257,6 +252,30 @@ class Lineup:
             else:
                 out.update((k, c) for k, c in learned.items() if strategy_of(k) == label)
         return out
+
+
+def _solve(label, seed, world, current, strength, grid, weights, episodes, approx_episodes, robot):
+    """The TrainResult (or DP Solution) of one entry: a task of :meth:`Lineup._train`."""
+    if label in APPROXIMATE:
+        from .approximate import EPISODES, train_approximate
+
+        result, _ = train_approximate(
+            world,
+            current,
+            strength,
+            weights=weights,
+            seed=seed,
+            episodes=EPISODES if approx_episodes is None else approx_episodes,
+            robot=robot,
+        )
+        return result
+    if label == "optimal":
+        from ..exact.dp import value_iteration
+
+        return value_iteration(grid.mdp, weights)
+    from ..learn.learner import train
+
+    return train(grid, weights=weights, strategy=label, episodes=episodes, seed=seed)
 
 
 def strategy_of(label: str) -> str:

@@ -202,16 +202,53 @@ class _Run:
     y: float = 0.0
 
 
+# Call Chipmunk's C functions directly in the loop (see _body_calls); False: pymunk's API.
+CHIPMUNK_CALLS = True
+
+
+def _body_calls(body, space):
+    """(velocity(), position(), set_force(f), step(dt)) of the robot's body.
+
+    Chipmunk's own functions where pymunk exposes them: the calls pymunk's ``Body``
+    properties and ``Space.step`` make, without the Vec2d they build and the
+    bookkeeping of bodies added or removed during a step (none are, here). The same
+    C calls in the same order, so the same trajectory bit for bit (tested), at about
+    four fifths of the cost per step. Else, or with ``CHIPMUNK_CALLS`` False, pymunk's
+    public API."""
+    try:
+        if not CHIPMUNK_CALLS:
+            raise ImportError("pymunk's public API asked for")
+        from pymunk._chipmunk_cffi import lib
+
+        b, sp = body._body, space._space
+        get_v, get_p, set_f, cp_step = (
+            lib.cpBodyGetVelocity,
+            lib.cpBodyGetPosition,
+            lib.cpBodySetForce,
+            lib.cpSpaceStep,
+        )
+    except (ImportError, AttributeError):
+        body_type = type(body)
+        vel, pos, force = body_type.velocity.fget, body_type.position.fget, body_type.force.fset
+        return (lambda: vel(body)), (lambda: pos(body)), (lambda f: force(body, f)), space.step
+
+    def velocity():
+        v = get_v(b)
+        return v.x, v.y
+
+    def position():
+        p = get_p(b)
+        return p.x, p.y
+
+    return velocity, position, (lambda f: set_f(b, f)), (lambda dt: cp_step(sp, dt))
+
+
 def _run(phys, world, current, controller, robot, start, dt, n_steps) -> _Run:
     """The control loop: at most ``n_steps`` steps of ``dt``, until the goal."""
-    # Every name the loop reads each step is a local, and the body's properties are
-    # called directly (not through pymunk's attribute hooks): the same arithmetic, in the
-    # same order, as the plain version, at about two thirds of its cost per step.
-    body, space = phys.body, phys.space
-    body_type = type(body)
-    get_velocity, get_position = body_type.velocity.fget, body_type.position.fget
-    set_force = body_type.force.fset
-    step = space.step
+    # Every name the loop reads each step is a local, and the body is read, pushed and
+    # stepped through _body_calls: the same arithmetic, in the same order, as the plain
+    # version, at about half of its cost per step.
+    get_velocity, get_position, set_force, step = _body_calls(phys.body, phys.space)
     thrust, velocity, clip = (
         controller.thrust,
         current._velocity,
@@ -232,14 +269,14 @@ def _run(phys, world, current, controller, robot, start, dt, n_steps) -> _Run:
     x, y = start
     for k in range(n_steps):
         t = k * dt
-        vx, vy = get_velocity(body)
+        vx, vy = get_velocity()
         fx, fy = clip(*thrust(x, y, vx, vy, t))
         u, v = velocity(x, y, t)
         # m dv/dt = F + c (u - v)
-        set_force(body, (fx + c_drag * (u - vx), fy + c_drag * (v - vy)))
+        set_force((fx + c_drag * (u - vx), fy + c_drag * (v - vy)))
         step(dt)
         steps = k + 1
-        nx, ny = get_position(body)
+        nx, ny = get_position()
         length += hypot(nx - x, ny - y)
         x, y = nx, ny
         xs.append(x)
