@@ -154,11 +154,15 @@ def test_simulate_start_jitter_refused(jitter):
 
 
 @settings(max_examples=10, deadline=None)
-@given(st.floats(0.0, 0.2), st.integers(0, 2**32))
+@given(st.floats(0.0, 0.2, exclude_max=True), st.integers(0, 2**32))
 def test_simulate_starts_within_the_jitter(jitter, seed):
+    # The start (0.5, 0.5) m is 0.5 m from two borders and the robot's radius is 0.3 m: every
+    # jitter below 0.2 cells leaves the disc inside; at 0.2 it may touch a border, refused.
     ep = simulate(WORLD, WATER, STILL, start_jitter=jitter, time_limit=DT, seed=seed)
     gap = math.dist(ep.positions[0], WORLD.start)
     assert gap <= jitter * WORLD.cell_size + 1e-12
+    with pytest.raises(ValueError, match="start_jitter 0.2 cells must leave every start"):
+        simulate(WORLD, WATER, STILL, start_jitter=0.2, time_limit=DT, seed=seed)
 
 
 @FAST
