@@ -5,9 +5,11 @@ approximation notebook, in <= 30 s, issue 19) and its kernel stays under 600 MB.
 is the one of ``tests/test_notebook_seeds.py`` (same kernel, same memory probe, the
 default SEED). *Top to bottom* is what a student waits for after *Restart Kernel and Run
 All*: from the kernel's start to the end of the last cell. The kernel's shutdown is
-printed on a line of its own, untargeted: ipykernel 7 ends a kernel that used joblib's
-worker pool about 2.5 s late (it signals the pool's processes and waits for them), which
-nobody waits for in JupyterLab. The load average is printed first: on a shared machine
+printed on a line of its own, untargeted: a kernel that used joblib's workers ends about
+2.5 s late. ipykernel 7 signals its child processes until none is left, and the
+multiprocessing resource trackers ignore SIGTERM until the kernel itself has gone, so it
+is the client's SIGTERM after half of its 5 s grace that ends the kernel. A *Restart
+Kernel* in JupyterLab waits for it too; a first *Run All* does not. The load average is printed first: on a shared machine
 the times grow with it; the kernel's CPU time (user + system) grows much less.
 
 Run: ``python -m benchmarks.notebooks`` (``--only 01 03`` for some of them).
