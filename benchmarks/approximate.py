@@ -4,10 +4,11 @@
         [--strength 0 1 2 3] [--jobs 1] [--figure docs/img/approx_sweep.png] [--csv rows.csv]
     python -m benchmarks.approximate --notebook
 
-``--notebook`` times only the training notebook 07 does, with the constants of its
-parameters cell, the way it does it: one run at 1 m/s (its section 4), then the
-lineup's other runs at every strength on 2 cores (section 5). Target (issue 19): <= 15 s
-of the notebook's <= 30 s (``python -m benchmarks.notebooks --only 07`` times the whole).
+Every run first times the training notebook 07 does (``--notebook``: that alone), with
+the constants of its parameters cell, the way it does it: one run at 1 m/s (its section
+4), then the lineup's other runs at every strength on 2 cores (section 5). Target (issue
+19): <= 15 s of the notebook's <= 30 s (``python -m benchmarks.notebooks --only 07``
+times the whole); the exit status is 1 when it is missed.
 
 For each strength of the double gyre: the linear policy (``linear-q``: tile-coded
 positions, trained in the kinematic model of the current, :mod:`mqteach.driftworld.approximate`),
@@ -86,7 +87,7 @@ def seconds_per_simulated_second(world) -> dict:
     return {"pymunk": pymunk_s, "kinematic": kinematic_s}
 
 
-def main(argv=None) -> None:
+def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m benchmarks.approximate")
     parser.add_argument("--seeds", type=int, default=100, help="episode seeds per point")
     parser.add_argument("--training-seeds", type=int, default=5)
@@ -98,11 +99,12 @@ def main(argv=None) -> None:
     args = parser.parse_args(argv)
 
     world = ContinuousWorld.from_grid(maps.wei_ni_2019())
-    if args.notebook:
-        from benchmarks._timing import row
+    from benchmarks._timing import row
 
-        print(row("notebook 07: its training", notebook_training(world), "s", NOTEBOOK_TRAINING_S))
-        return
+    seconds = notebook_training(world)  # first, and on its own with --notebook
+    print(row("notebook 07: its training", seconds, "s", NOTEBOOK_TRAINING_S))
+    if args.notebook:
+        return int(seconds > NOTEBOOK_TRAINING_S)
     cost = seconds_per_simulated_second(world)
     print(
         f"one simulated second: pymunk {1e3 * cost['pymunk']:.2f} ms, kinematic model "
@@ -167,7 +169,8 @@ def main(argv=None) -> None:
             writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
             writer.writeheader()
             writer.writerows(rows)
+    return int(seconds > NOTEBOOK_TRAINING_S)
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())
