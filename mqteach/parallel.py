@@ -37,15 +37,16 @@ def batch_size(n_tasks: int, workers: int) -> int:
 
 def run_tasks(fn: Callable, tasks: Iterable[tuple], jobs: int = 1, on_result=None) -> Iterator:
     """``fn(*task)`` for every task, yielded in order. ``jobs`` as
-    :func:`mqteach.validation.check_jobs`; ``on_result(result)`` is called as each
-    result arrives (e.g. to advance a progress bar)."""
+    :func:`mqteach.validation.check_jobs` (a single task runs in this process, whatever
+    ``jobs``: no workers to start); ``on_result(result)`` is called as each result
+    arrives (e.g. to advance a progress bar)."""
     jobs = check_jobs("jobs", jobs)
-    if jobs == 1:
+    tasks = list(tasks)
+    if jobs == 1 or len(tasks) < 2:  # one task: no workers to start
         results = (fn(*task) for task in tasks)
     else:
         from joblib import Parallel, delayed, effective_n_jobs
 
-        tasks = list(tasks)
         size = batch_size(len(tasks), effective_n_jobs(jobs))
         parallel = Parallel(n_jobs=jobs, return_as="generator", batch_size=size)
         results = parallel(delayed(fn)(*task) for task in tasks)

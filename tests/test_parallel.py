@@ -79,6 +79,13 @@ def test_batch_size_gives_each_worker_a_few_batches():
     assert batch_size(100, 0) == 25  # a backend that reports no workers: taken as one
 
 
+def test_a_single_task_runs_in_this_process():
+    import os
+
+    assert list(run_tasks(os.getpid, [()], jobs=2)) == [os.getpid()]
+    assert list(run_tasks(os.getpid, [], jobs=2)) == []
+
+
 def test_batched_tasks_come_back_in_order_once_each():
     tasks = [(k, 2) for k in range(97)]  # batches of 12 and a ragged last one
     got = []

@@ -209,19 +209,18 @@ class Lineup:
         if not wanted:
             return out
         grid = self.grid_for(strength)
-        runs = []  # (key in self.trained, training seed, controller label, strategy)
+        runs = []  # (key in self.trained: its first entry the strategy, seed, controller label)
         for label in wanted:
             if label == "optimal" or self.training_seeds is None:
-                runs.append(((label, strength), self.seed, label, label))
+                runs.append(((label, strength), self.seed, label))
             else:
                 runs += [
-                    ((label, strength, t), t, f"{label} (seed {t})", label)
-                    for t in self.training_seeds
+                    ((label, strength, t), t, f"{label} (seed {t})") for t in self.training_seeds
                 ]
-        self._train([(key, label, seed) for key, seed, _, label in runs], grid, strength)
-        for key, _, name, label in runs:
+        self._train(runs, grid, strength)
+        for key, _, name in runs:
             res = self.trained[key]
-            if label in APPROXIMATE:
+            if key[0] in APPROXIMATE:
                 from .approximate import ApproximatePolicy
 
                 out[name] = ApproximatePolicy(res.W, res.features, self.weights, label=name)
@@ -230,16 +229,15 @@ class Lineup:
         return out
 
     def _train(self, runs, grid, strength: float) -> None:
-        """Fill ``self.trained`` for the runs ``(key, label, seed)`` not trained yet,
-        ``self.jobs`` at a time."""
+        """Fill ``self.trained`` for the runs ``(key, seed, _)`` not trained yet (``key[0]``
+        the strategy), ``self.jobs`` at a time."""
         from ..parallel import run_tasks
 
-        missing = [(key, label, seed) for key, label, seed in runs if key not in self.trained]
+        missing = [(key, seed) for key, seed, _ in runs if key not in self.trained]
         settings = (self.world, self.current, strength, grid, self.weights, self.episodes,
                     self.approx_episodes, self.robot)  # fmt: skip
-        tasks = [(label, seed, *settings) for _, label, seed in missing]
-        jobs = 1 if len(tasks) < 2 else self.jobs  # one run: no workers to start
-        for (key, _, _), result in zip(missing, run_tasks(_solve, tasks, jobs), strict=True):
+        tasks = [(key[0], seed, *settings) for key, seed in missing]
+        for (key, _), result in zip(missing, run_tasks(_solve, tasks, self.jobs), strict=True):
             self.trained[key] = result
 
     def __call__(self, strength: float) -> dict:
