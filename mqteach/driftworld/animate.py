@@ -150,10 +150,12 @@ def player(anim, default_mode: str = "once"):
 
     An animation of :func:`animate_episodes` is drawn once per frame and encoded as
     PNG straight from the canvas (``to_jshtml`` draws each frame three times: about
-    2.5x slower); any other FuncAnimation goes through ``to_jshtml``."""
+    2.5x slower); any other FuncAnimation goes through ``to_jshtml``, as does every
+    animation under a matplotlib without the figure and interval names read here."""
     from IPython.display import HTML
 
-    if getattr(anim, "draw_frame", None) is None:
+    private = all(hasattr(anim, name) for name in ("_fig", "_interval"))
+    if getattr(anim, "draw_frame", None) is None or not private:
         return HTML(anim.to_jshtml(default_mode=default_mode))
     return HTML(_jshtml(anim, default_mode))
 
