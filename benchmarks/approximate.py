@@ -43,8 +43,8 @@ from pathlib import Path
 import numpy as np
 
 from mqteach.driftworld import ConstantThrust, make_current, simulate
-from mqteach.driftworld.approximate import KinematicDrift
 from mqteach.driftworld.evaluate import format_table, summarise, sweep
+from mqteach.driftworld.kinematic import KinematicDrift
 from mqteach.driftworld.lineup import Lineup, pooled, strategy_of
 from mqteach.learn.splitmix import wrapping
 from mqteach.model import maps
@@ -63,7 +63,8 @@ def notebook_training(world) -> float:
     learner (``linear-q``: replay, cells and tiles)."""
     import nbformat
 
-    from mqteach.driftworld.approximate import ALPHA, MAX_MOVES, PlainDrift
+    from mqteach.driftworld.approximate import ALPHA, MAX_MOVES
+    from mqteach.driftworld.plain_drift import PlainDrift
     from mqteach.learn.features import TileCoder
     from mqteach.learn.strategies import make_strategy
 

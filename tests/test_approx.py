@@ -191,7 +191,7 @@ def test_update_linear_is_update_table_step_by_step():
 
 # ---------------------------------------------------------------- the learner
 def _drift_env(seed=0, strength=1.0):
-    from mqteach.driftworld.approximate import KinematicDrift
+    from mqteach.driftworld.kinematic import KinematicDrift
     from mqteach.model.continuous import ContinuousWorld
 
     world = ContinuousWorld.from_grid(mqteach.model.maps.wei_ni_2019())
@@ -370,7 +370,7 @@ def test_exported_lazily():
 def test_lineup_and_cli_know_the_linear_policy():
     import argparse
 
-    from mqteach.driftworld.approximate import ApproximatePolicy
+    from mqteach.driftworld.approximate_policy import ApproximatePolicy
     from mqteach.driftworld.cli import add_arguments
     from mqteach.driftworld.evaluate import evaluate
     from mqteach.driftworld.lineup import Lineup
@@ -395,7 +395,8 @@ def test_lineup_and_cli_know_the_linear_policy():
 
 
 def test_approximate_policy_and_kinematic_model_bad_input():
-    from mqteach.driftworld.approximate import ApproximatePolicy, KinematicDrift
+    from mqteach.driftworld.approximate_policy import ApproximatePolicy
+    from mqteach.driftworld.kinematic import KinematicDrift
     from mqteach.model.continuous import ContinuousWorld
 
     world = ContinuousWorld.from_grid(mqteach.model.maps.wei_ni_2019())
@@ -411,7 +412,7 @@ def test_approximate_policy_and_kinematic_model_bad_input():
 
 
 def test_kinematic_model_moves_collides_and_arrives():
-    from mqteach.driftworld.approximate import KinematicDrift
+    from mqteach.driftworld.kinematic import KinematicDrift
     from mqteach.model.continuous import ContinuousWorld
 
     world = ContinuousWorld.from_grid(mqteach.model.maps.wei_ni_2019())

@@ -112,7 +112,7 @@ def _world():
 
 
 def test_kinematic_model_slides_along_a_wall():
-    from mqteach.driftworld.approximate import KinematicDrift
+    from mqteach.driftworld.kinematic import KinematicDrift
 
     world = _world()
     env = KinematicDrift(world, "uniform", 0.0, pool=1, anywhere=0.0)
@@ -129,7 +129,7 @@ def test_kinematic_model_slides_along_a_wall():
 
 
 def test_the_controller_holds_a_decision_for_its_move():
-    from mqteach.driftworld.approximate import ApproximatePolicy
+    from mqteach.driftworld.approximate_policy import ApproximatePolicy
     from mqteach.driftworld.robot import Robot
 
     world = _world()
@@ -154,7 +154,7 @@ def test_the_controller_holds_a_decision_for_its_move():
 
 
 def test_kinematic_model_ends_in_the_goal_cell():
-    from mqteach.driftworld.approximate import KinematicDrift
+    from mqteach.driftworld.kinematic import KinematicDrift
 
     world = _world()
     env = KinematicDrift(world, "uniform", 0.0, pool=1, anywhere=0.0)

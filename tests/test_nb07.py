@@ -18,15 +18,11 @@ import pytest
 
 import mqteach
 from mqteach.driftworld import make_current, simulate
-from mqteach.driftworld.approximate import (
-    ALPHA,
-    MAX_MOVES,
-    ApproximatePolicy,
-    KinematicDrift,
-    PlainDrift,
-    train_approximate,
-)
+from mqteach.driftworld.approximate import ALPHA, MAX_MOVES, train_approximate
+from mqteach.driftworld.approximate_policy import ApproximatePolicy
+from mqteach.driftworld.kinematic import KinematicDrift
 from mqteach.driftworld.lineup import Lineup
+from mqteach.driftworld.plain_drift import PlainDrift
 from mqteach.grading.builders import BUILDERS
 from mqteach.grading.spec import Build, Invalid
 from mqteach.learn.approx import train_linear

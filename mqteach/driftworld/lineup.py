@@ -228,7 +228,7 @@ class Lineup:
         for key, _, name in runs:
             res = self.trained[key]
             if key[0] in APPROXIMATE:
-                from .approximate import ApproximatePolicy
+                from .approximate_policy import ApproximatePolicy
 
                 out[name] = ApproximatePolicy(res.W, res.features, self.weights, label=name)
             else:

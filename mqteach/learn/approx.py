@@ -243,7 +243,7 @@ def train_linear(
             (state2, reward (m,), terminal, collided, key)``, ``observation(state)`` (the
             arguments of ``features``), ``n_actions`` and ``n_objectives``; a GridWorld or
             an MOMDP is wrapped in :class:`MDPEnv`; the drift world's is
-            :class:`mqteach.driftworld.approximate.KinematicDrift`.
+            :class:`mqteach.driftworld.kinematic.KinematicDrift`.
         features: a feature map (:mod:`mqteach.learn.features`) with ``n_features``.
         weights: the SOF weights; strategy: the behaviour policy (a name or a strategy of
             :mod:`mqteach.learn.strategies`, not the roulette wheel); episodes >= 1; alpha in
