@@ -170,6 +170,7 @@ def judge(tests, fn=None, namespace=None):
                 return verdict
             continue
         gen = np.random.default_rng(t.seed)
+        answers = []
         for n, case in enumerate(t.cases(gen)):
             args = {
                 k: BUILDERS[v.kind](**copy.deepcopy(v.args)) if isinstance(v, Build) else v
@@ -189,6 +190,11 @@ def judge(tests, fn=None, namespace=None):
                 verdict = t.check(case, got, log)
             if verdict:
                 return f"case {n}: {verdict}"
+            answers.append((case, got))
+        if t.together is not None:
+            verdict = t.together(answers)
+            if verdict:
+                return f"together: {verdict}"
     return None
 
 
@@ -239,7 +245,7 @@ def _update(W, phi, a, reward, phi_next, weights, alpha, gamma, terminal, mistak
 
 def test_hidden_tests_accept_the_solution():
     tests, ns = hidden_tests(), _solutions()
-    assert sorted(tests) == ["q1", "q2", "q3", "q4", "q5", "q7"]
+    assert sorted(tests) == ["q1", "q2", "q3", "q4", "q5", "q7", "q8"]
     assert judge(tests["q1"], ns["tile_indices"]) is None
     assert judge(tests["q2"], ns["semi_gradient_update"]) is None
     assert judge(tests["q3"], namespace=ns) is None and ns["MOVE_FACTOR"] == 4.0
@@ -279,6 +285,48 @@ def test_q1_rejects_mistakes(mistake):
 def test_q2_rejects_mistakes(mistake):
     assert judge(hidden_tests()["q2"], lambda **c: _update(**c, mistake=mistake)) is not None
     assert judge(hidden_tests()["q2"], lambda **c: _update(**c)) is None
+
+
+def test_q8_the_grader_passes_the_solutions_features_and_fails_those_that_blur_the_hazards():
+    """Question 8's judge: the solution's 2 m tiles in 2 tilings (242 features) arrive in
+    60 of the 60 hidden episodes; 4 m tiles in 2 tilings (72) in 41, one constant feature
+    (the same move everywhere) in 3 (`python -m benchmarks.features` measures the designs on
+    other seeds)."""
+    test = hidden_tests()["q8"][0]
+    ns = _solutions()
+    assert judge([test], ns["my_features"]) is None
+    assert judge([test], lambda x, y: np.ones(1)) == (
+        "together: over your features the learner arrived in 3 of 60 episodes at 2 m/s (5%); "
+        "80% are needed"
+    )
+    coarse = TileCoder(20.0, 20.0, tile=4.0, tilings=2)
+
+    def blurred(x, y):
+        phi = np.zeros(coarse.n_features)
+        phi[coarse.indices(x, y)] = 1.0
+        return phi
+
+    assert judge([test], blurred) == (
+        "together: over your features the learner arrived in 41 of 60 episodes at 2 m/s (68%); "
+        "80% are needed"
+    )
+
+
+@pytest.mark.parametrize(
+    "features, why",
+    [
+        (lambda x, y: np.eye(257)[0], "case 0: a 1-D array of 1 to 256 features expected"),
+        (lambda x, y: np.ones(17), "case 0: 17 non-zero features at (0.25, 0.25); 1 to 16"),
+        (lambda x, y: np.zeros(4), "case 0: 0 non-zero features"),
+        (lambda x, y: np.full(2, 1e4), "case 0: a feature of 10000 at (0.25, 0.25)"),
+        (lambda x, y: np.ones((2, 2)), "case 0: a 1-D array of 1 to 256 features expected"),
+        (lambda x, y: np.array([1.0, np.nan if x > 3 else 0.0]), "case 6: invalid: every value"),
+        (lambda x, y: None, "case 0: invalid"),
+        (lambda x, y: np.ones(1 if x < 10 else 2), "together: the features must have one length"),
+    ],
+)
+def test_q8_refuses_features_of_the_wrong_form_before_training(features, why):
+    assert judge(hidden_tests()["q8"], features).startswith(why)
 
 
 def test_q3_q5_q7_reject_wrong_answers():

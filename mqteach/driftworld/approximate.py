@@ -12,8 +12,11 @@ training loop written in NumPy (notebook 07's).
 
 from __future__ import annotations
 
+import numpy as np
+
 from ..learn.approx import LINEAR_STRATEGY
 from ..learn.config import DEFAULT_GAMMA, DEFAULT_WEIGHTS
+from ..validation import check_seed
 from .approximate_policy import ApproximatePolicy
 from .kinematic import KinematicDrift
 from .robot import Robot
@@ -90,4 +93,38 @@ def train_approximate(
     return result, ApproximatePolicy(result.W, features, weights, label=label)
 
 
-__all__ = ["drift_features", "train_approximate"]
+def arrivals(
+    world,
+    features,
+    strength: float = 2.0,
+    seed: int = 0,
+    water_seeds=range(20),
+    current: str = "double-gyre",
+    episodes: int = EPISODES,
+) -> np.ndarray:
+    """Train the library's linear learner over ``features`` (:func:`train_approximate`,
+    training seed ``seed``, ``episodes`` episodes) and fly its policy in pymunk once per
+    water seed: the (n,) booleans "arrived" (notebook 07's last question is graded by
+    their mean, on seeds the student does not see)."""
+    from .currents import make_current
+    from .simulate import simulate
+
+    water = [check_seed("water_seeds", s) for s in water_seeds]
+    if not water:
+        raise ValueError("water_seeds must hold at least one seed, got none")
+    _, policy = train_approximate(
+        world, current, strength, seed=seed, episodes=episodes, features=features
+    )
+    return np.array(
+        [
+            bool(
+                simulate(
+                    world, make_current(current, world, strength, seed=s), policy, seed=s
+                ).metrics["success"]
+            )
+            for s in water
+        ]
+    )
+
+
+__all__ = ["arrivals", "drift_features", "train_approximate"]

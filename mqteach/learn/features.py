@@ -15,6 +15,9 @@ their values (``dense(feature_map, x)`` gives the whole (d,) vector). Three maps
   weighting of neighbouring centres); every feature is active, most nearly zero.
 * :class:`OneHot`: feature s is 1 in state s of a finite MDP: Q(s, a) = W_a[:, s],
   the table of notebook 02 written as a linear map.
+* :class:`Sampled`: any map of a position read off a raster of squares (the features of
+  each square's centre, held over the square), stored sparse: what notebook 07's judge
+  trains on, from a student's features sampled in the sandbox.
 
 Why tile coding for the drift world: the active count is a constant n (so the step
 size alpha / n of :func:`mqteach.learn.approx.step_size` is a constant too), an update
@@ -228,6 +231,111 @@ class Concat:
         return "Concat(" + ", ".join(repr(f) for f in self.maps) + ")"
 
 
+SIDE = 0.5  # m, the raster of Sampled.of: tile edges of 1 m cells and 8 tilings of 4 m lie on it
+MAX_FEATURES = 4096  # d of a Sampled map at most
+MAX_ACTIVE = 16  # non-zero features of one square at most (the learner's cost grows with it)
+MAX_VALUE = 1e3  # |feature| at most
+
+
+class Sampled:
+    """A feature map of a position read off a raster: the features of each square's centre.
+
+    Args:
+        table: (ny, nx, d) finite numbers, the features of the centre of square (i, j),
+            ``((j + 0.5) side, (i + 0.5) side)``: row i is y, column j is x.
+        side: metres, the side of a square (> 0).
+
+    Anywhere in a square (and clipped onto the raster outside it) the map gives that
+    square's features, sparse: n_active is the most non-zero features of a square, the
+    others padded with value 0 (which moves no weight and counts no visit). Every square
+    must have a non-zero feature (the step alpha / (phi . phi) needs one), at most
+    :data:`MAX_ACTIVE` of them, d at most :data:`MAX_FEATURES` and every |value| at most
+    :data:`MAX_VALUE`. A map whose features are constant on the squares (tile codings whose
+    edges lie on the raster: 1 m cells, 4 m tiles in 8 tilings, on the 0.5 m raster) is
+    read back exactly.
+    """
+
+    def __init__(self, table, side: float = SIDE):
+        self.side = check_real("side", side, 0.0, low_open=True)
+        try:
+            table = np.asarray(table, dtype=float)
+        except (TypeError, ValueError):
+            raise TypeError(
+                f"table must be an (ny, nx, d) array of numbers, got {short_repr(table)}"
+            ) from None
+        if table.ndim != 3 or 0 in table.shape:
+            raise ValueError(
+                f"table must be an (ny, nx, d) array with ny, nx, d >= 1, got shape {table.shape}"
+            )
+        ny, nx, d = table.shape
+        if d > MAX_FEATURES:
+            raise ValueError(f"table has d = {d} features; at most {MAX_FEATURES} are allowed")
+        bad = ~np.isfinite(table) | (np.abs(np.nan_to_num(table)) > MAX_VALUE)
+        if bad.any():
+            i, j, k = (int(v) for v in np.argwhere(bad)[0])
+            raise ValueError(
+                f"feature {k} at {self.centre(i, j)} is {float(table[i, j, k])!r}: every feature must "
+                f"be finite, |value| <= {MAX_VALUE:g}"
+            )
+        nonzero = table != 0
+        counts = nonzero.sum(axis=2)
+        for what, where in (
+            ("no non-zero feature", counts == 0),
+            (f"more than {MAX_ACTIVE} non-zero features", counts > MAX_ACTIVE),
+        ):
+            if where.any():
+                i, j = (int(v) for v in np.argwhere(where)[0])
+                raise ValueError(
+                    f"the features at {self.centre(i, j)} have {what} ({int(counts[i, j])}): "
+                    f"every position needs 1 to {MAX_ACTIVE}"
+                )
+        k = int(counts.max())
+        order = np.argsort(~nonzero, axis=2, kind="stable")[..., :k]  # non-zero first, in order
+        self.index = np.ascontiguousarray(order, dtype=np.int64)
+        self.value = np.ascontiguousarray(np.take_along_axis(table, order, axis=2))
+        self.ny, self.nx, self.n_features, self.n_active = ny, nx, d, k
+
+    def centre(self, i: int, j: int) -> tuple[float, float]:
+        """(x, y) m, the centre of square (row i, column j)."""
+        return ((j + 0.5) * self.side, (i + 0.5) * self.side)
+
+    @classmethod
+    def of(cls, feature, world, side: float = SIDE) -> Sampled:
+        """``feature(x, y) -> (d,)`` numbers sampled at the centres of ``side`` m squares
+        covering the world's box (row i, column j: y then x)."""
+        side = check_real("side", side, 0.0, low_open=True)
+        nx, ny = math.ceil(world.width / side), math.ceil(world.height / side)
+        rows = []
+        for i in range(ny):
+            for j in range(nx):
+                out = np.asarray(feature((j + 0.5) * side, (i + 0.5) * side), dtype=float)
+                if out.ndim != 1:
+                    raise ValueError(
+                        f"feature(x, y) must return a 1-D array of numbers, got shape {out.shape} "
+                        f"at {((j + 0.5) * side, (i + 0.5) * side)}"
+                    )
+                rows.append(out)
+        if len({len(r) for r in rows}) != 1:
+            raise ValueError(
+                f"feature(x, y) must return the same number of features everywhere, got "
+                f"{sorted({len(r) for r in rows})}"
+            )
+        return cls(np.array(rows).reshape(ny, nx, -1), side)
+
+    def __call__(self, x: float, y: float):
+        """``(index, value)``: the square's features (n_active of them, zeros padding)."""
+        x, y = _position(x, y)
+        i = min(max(int(y // self.side), 0), self.ny - 1)
+        j = min(max(int(x // self.side), 0), self.nx - 1)
+        return self.index[i, j], self.value[i, j]
+
+    def __repr__(self) -> str:
+        return (
+            f"Sampled({self.ny} x {self.nx} squares of {self.side:g} m, {self.n_features} "
+            f"features, up to {self.n_active} active)"
+        )
+
+
 def dense(feature_map, *state) -> np.ndarray:
     """The whole (d,) feature vector phi(state) of a sparse ``(index, value)`` map."""
     index, value = feature_map(*state)
@@ -236,4 +344,4 @@ def dense(feature_map, *state) -> np.ndarray:
     return phi
 
 
-__all__ = ["RBF", "Concat", "OneHot", "TileCoder", "dense", "tile_indices"]
+__all__ = ["RBF", "Concat", "OneHot", "Sampled", "TileCoder", "dense", "tile_indices"]
