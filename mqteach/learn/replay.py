@@ -96,25 +96,37 @@ class ReplayBuffer:
         self.terminal[n] = terminal
         self.n += 1
 
+    def steps(self, A: int, d: int, alpha: float) -> tuple[np.ndarray, np.ndarray]:
+        """``(flat, step)`` of a sweep over the transitions stored: each stored feature's
+        weight index a d + i, and the (A, d) steps alpha / n_a,i (module docstring). They
+        depend on the transitions only, so the sweeps between two additions share them."""
+        key = (self.n, A, d, alpha)
+        if getattr(self, "_steps_key", None) != key:
+            n = self.n
+            index, value, a = self.index[:n], self.value[:n], self.action[:n]
+            flat = (a[:, None] * d + index).ravel()
+            norm = (value * value).sum(axis=1, keepdims=True)  # phi . phi per transition
+            visits = np.bincount(flat, weights=(value * norm).ravel(), minlength=A * d)
+            step = (alpha / np.where(visits > 0, visits, 1.0)).reshape(A, d)  # alpha / n_a,i
+            self._steps_key, self._steps = key, (flat, step)
+        return self._steps
+
 
 def replay_sweep(W, w, buffer: ReplayBuffer, alpha: float, gamma: float) -> np.ndarray:
     """One sweep (module docstring) of ``W`` (A, m, d) in place over ``buffer``;
     returns the (n, m) TD errors it applied."""
     A, m, d = W.shape
     n = buffer.n
-    index, value, a = buffer.index[:n], buffer.value[:n], buffer.action[:n]
+    index, value = buffer.index[:n], buffer.value[:n]
     index2, value2 = buffer.index2[:n], buffer.value2[:n]
     sof = np.tensordot(w, W, axes=(0, 1))  # (A, d): SOF(W_a phi) = sof[a] . phi
     a_star = np.einsum("ank,nk->an", sof[:, index2], value2).argmax(axis=0)  # (n,) SOF-greedy
-    per_feature = W.transpose(0, 2, 1)  # (A, d, m)
-    q_star = np.einsum("nkm,nk->nm", per_feature[a_star[:, None], index2], value2)  # Q(x', a*)
+    flat, step = buffer.steps(A, d, alpha)  # flat: a d + i of every stored (a, i)
+    per_weight = W.transpose(0, 2, 1).reshape(A * d, m)  # row a d + i: W[a, :, i]
+    q_star = np.einsum("nkm,nk->nm", per_weight[a_star[:, None] * d + index2], value2)  # Q(x', a*)
     q_star[buffer.terminal[:n]] = 0.0
-    q = np.einsum("nkm,nk->nm", per_feature[a[:, None], index], value)  # Q(x, a), (n, m)
+    q = np.einsum("nkm,nk->nm", per_weight[flat.reshape(index.shape)], value)  # Q(x, a), (n, m)
     delta = buffer.reward[:n] + gamma * q_star - q
-    flat = (a[:, None] * d + index).ravel()
-    norm = (value * value).sum(axis=1, keepdims=True)  # phi . phi per transition
-    visits = np.bincount(flat, weights=(value * norm).ravel(), minlength=A * d)
-    step = (alpha / np.where(visits > 0, visits, 1.0)).reshape(A, d)  # alpha / n_a,i
     for o in range(m):
         g = np.bincount(flat, weights=(value * delta[:, o : o + 1]).ravel(), minlength=A * d)
         W[:, o, :] += step * g.reshape(A, d)
