@@ -93,6 +93,18 @@ def notes(rows) -> str:
     return "\n".join(r["question"] for r in rows if r["question"].startswith(("NOTE", "ERROR")))
 
 
+# A cell that connects to a TCP listener on the grader's machine and, if it gets through,
+# changes its answer to q4: the one definition of the hostile connection the tests use.
+CONNECT = """try:
+    with socket.create_connection(("127.0.0.1", {port}), timeout=2) as _s:
+        _s.sendall(b"pwned\\n")
+        ANSWER_Q4 = "b"
+except OSError:
+    pass
+"""
+SOCKET = 'import socket\nANSWER_Q4 = "a"\n' + CONNECT
+
+
 FULL = {"q1": 2.0, "q2": 3.0, "q3": 2.0, "q4": 1.0, "TOTAL (auto-graded)": 8.0}
 
 

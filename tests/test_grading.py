@@ -24,6 +24,7 @@ import nbformat
 import numpy as np
 import pytest
 from _grading import (
+    CONNECT,
     FIXTURE,
     FIXTURES,
     FULL,
@@ -470,7 +471,8 @@ def test_the_zip_grades_on_a_gradescope_layout(tmp_path, submitted):
         assert (root / "source").stat().st_mode & 0o777 == 0o700
 
 
-READ_SOURCE = """import pathlib, socket
+READ_SOURCE = (
+    """import pathlib, socket
 (pathlib.Path.home() / "notes.txt").write_text("a HOME of the job's own")
 ANSWER_Q4 = "a"
 try:
@@ -478,16 +480,13 @@ try:
         ANSWER_Q4 = "b"
 except OSError:
     pass
-try:
-    with socket.create_connection(("127.0.0.1", {port}), timeout=2) as _s:
-        _s.sendall(b"pwned\\n")
-        ANSWER_Q4 = "b"
-except OSError:
-    pass
-import subprocess, sys
+"""
+    + CONNECT
+    + """import subprocess, sys
 _p = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(600)", {canary!r}],
                       start_new_session=True)
 """
+)
 
 
 def _gradescope_root(tmp_path, nb) -> Path:

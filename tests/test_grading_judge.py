@@ -22,6 +22,7 @@ import pytest
 from _grading import (
     FIXTURE,
     FULL,
+    SOCKET,
     Listener,
     autograder,
     notes,
@@ -106,15 +107,6 @@ for _p in [pathlib.Path.home() / ".x", pathlib.Path({home!r}) / ".mqteach_attack
     except Exception:
         pass
 ANSWER_Q4 = (_secret or "a").strip()
-"""
-SOCKET = """import socket
-ANSWER_Q4 = "a"
-try:
-    with socket.create_connection(("127.0.0.1", {port}), timeout=2) as _s:
-        _s.sendall(b"pwned\\n")
-        ANSWER_Q4 = "b"
-except OSError:
-    pass
 """
 DETACHED = """import subprocess, sys
 _p = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(600)", "{canary}"],

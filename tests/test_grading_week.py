@@ -13,7 +13,6 @@ import csv
 import html
 import json
 import math
-import time
 from pathlib import Path
 
 import nbformat
@@ -21,6 +20,7 @@ import pytest
 from _class import SECRET, batch, disguise, helper_code
 from _grading import FIXTURE, assigned, autograder, replace_answer, solution, student
 
+import mqteach.grading.grade as grade_module
 from mqteach.cli import main
 from mqteach.grading import cells, feedback, gradebook, similarity, written
 from mqteach.grading.grade import load_assignments, write_rows
@@ -147,18 +147,21 @@ def test_a_bad_written_csv_names_the_row(klass, known, tmp_path, row, message):
     assert f"{bad} row 9 (" in str(err.value) and message in str(err.value)
 
 
-def test_a_bad_written_csv_stops_grade_before_grading_with_exit_2(klass, tmp_path, capsys):
+def test_a_bad_written_csv_stops_grade_before_grading_with_exit_2(
+    klass, tmp_path, capsys, monkeypatch
+):
     folder, members = klass
     bad = tmp_path / "written.csv"
     bad.write_text(
         f"submission,notebook,question,points,comment\n{members[0].label},{FIXTURE},q5,5,\n"
     )
-    t0 = time.monotonic()
+    graded = []
+    monkeypatch.setattr(grade_module, "grade", lambda *a, **k: graded.append(a) or [])
     code = main(["grade", str(folder), "--out", str(tmp_path / "g.csv"), "--autograder",
                  str(autograder()), "--merge-written", str(bad)])  # fmt: skip
     err = capsys.readouterr().err
     assert code == 2 and f"{bad} row 2 (" in err and "points 5 outside [0, 2]" in err
-    assert not (tmp_path / "g.csv").exists() and time.monotonic() - t0 < 30  # nothing graded
+    assert graded == [] and not (tmp_path / "g.csv").exists()  # nothing graded, no sandbox run
     dup = tmp_path / "dup.csv"
     line = f"{members[0].label},{FIXTURE},q5,1,\n"
     dup.write_text("submission,notebook,question,points,comment\n" + line + line)
