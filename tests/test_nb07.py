@@ -312,6 +312,15 @@ def test_q8_the_grader_passes_the_solutions_features_and_fails_those_that_blur_t
     )
 
 
+def _diverging(x, y):
+    """16 of 256 features at random per 0.5 m square, values up to 1000: semi-gradient TD
+    over them diverges (the judge says so rather than failing on the exception)."""
+    gen = np.random.default_rng(int(2 * x) * 40 + int(2 * y))
+    phi = np.zeros(256)
+    phi[gen.choice(256, 16, replace=False)] = gen.uniform(-1000.0, 1000.0, 16)
+    return phi
+
+
 @pytest.mark.parametrize(
     "features, why",
     [
@@ -323,9 +332,10 @@ def test_q8_the_grader_passes_the_solutions_features_and_fails_those_that_blur_t
         (lambda x, y: np.array([1.0, np.nan if x > 3 else 0.0]), "case 6: invalid: every value"),
         (lambda x, y: None, "case 0: invalid"),
         (lambda x, y: np.ones(1 if x < 10 else 2), "together: the features must have one length"),
+        (_diverging, "together: over your features the learner could not be trained: the weights"),
     ],
 )
-def test_q8_refuses_features_of_the_wrong_form_before_training(features, why):
+def test_q8_refuses_features_of_the_wrong_form_or_that_diverge(features, why):
     assert judge(hidden_tests()["q8"], features).startswith(why)
 
 
