@@ -84,10 +84,12 @@ def test_of_refuses_features_of_changing_length_or_shape(world):
 
 
 def test_rbf_sampled_is_the_rbf_at_each_centre(world):
-    rbf = RBF(20.0, 20.0, spacing=4.0)
+    rbf = RBF(20.0, 20.0, spacing=5.0)  # 4 x 4 centres, all active: MAX_ACTIVE = 16 of them
     s = Sampled.of(rbf.values, world)
-    assert s.n_active == 25
+    assert s.n_active == MAX_ACTIVE == 16
     assert np.allclose(dense(s, 7.6, 12.2), rbf.values(7.75, 12.25))
+    with pytest.raises(ValueError, match="more than 16 non-zero features"):
+        Sampled.of(RBF(20.0, 20.0, spacing=4.0).values, world)  # 25 centres
     assert np.allclose(s.value.sum(axis=2), 1.0)
 
 

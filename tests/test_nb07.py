@@ -422,7 +422,7 @@ def test_student_notebook_holds_no_solution():
     assert any("**Question 6 ·" in s for s in sources[:summary])  # the written one before it
     prompts = [s.split("**Question ")[1] for s in sources if "**Question " in s]
     assert [f"**Question {p.split(' ·')[0]}" for p in prompts] == [
-        f"**Question {n}" for n in range(1, 8)
+        f"**Question {n}" for n in range(1, 9)
     ]
 
 
