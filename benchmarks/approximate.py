@@ -4,6 +4,8 @@
         [--strength 0 1 2 3] [--jobs 1] [--figure docs/img/approx_sweep.png] [--csv rows.csv]
     python -m benchmarks.approximate --notebook
     python -m benchmarks.approximate --diagnose [--strength 0 1 2 3]
+    python -m benchmarks.approximate --failures [--seeds 100] [--training-seeds 5] [--strength 3]
+    python -m benchmarks.approximate --steer heading|aim ...
 
 Every run first times the training notebook 07 does (``--notebook``: that alone), with
 the constants of its parameters cell, the way it does it: one run at 1 m/s with the
@@ -32,6 +34,13 @@ what fails, the DP weights would be a fixed point and the policy would stay; (3)
 the best and second-best scalarised DP Q-value over the cells, against the mean absolute
 scalarised TD error of the greedy policy at the learned weights (without and with
 replay): the noise of one-sample targets against the margin a greedy choice needs.
+
+``--failures`` classifies the failing episodes of the same policies on the same water seeds
+(:mod:`benchmarks.approximate_failures`: shuttle, swept back by the current, or short, the
+distance to the goal, collisions). ``--steer`` flies every linear policy one way
+(:data:`mqteach.driftworld.approximate_policy.STEERS`) instead of
+:func:`~mqteach.driftworld.approximate_policy.steering`'s choice by the strength: the
+measurement behind that choice.
 """
 
 from __future__ import annotations
@@ -234,6 +243,12 @@ def main(argv=None) -> int:
     parser.add_argument(
         "--diagnose", action="store_true", help="measure why strong currents fail (docstring)"
     )
+    parser.add_argument(
+        "--failures", action="store_true", help="classify the failing episodes (docstring)"
+    )
+    parser.add_argument(
+        "--steer", choices=("heading", "aim"), help="fly every linear policy this way (docstring)"
+    )
     parser.add_argument("--figure", help="save the sweep figure here")
     parser.add_argument("--csv", help="write one row per episode here")
     args = parser.parse_args(argv)
@@ -243,6 +258,16 @@ def main(argv=None) -> int:
 
     if args.diagnose:
         print(format_table(diagnose(world, args.strength)))
+        return 0
+
+    if args.failures:
+        from benchmarks.approximate_failures import failures
+
+        lineup = Lineup(
+            world, "double-gyre", include=CONTROLLERS, training_seeds=range(args.training_seeds),
+            jobs=args.jobs, steer=args.steer,
+        )  # fmt: skip
+        print(format_table(failures(world, lineup, args.strength, args.seeds, args.jobs)))
         return 0
 
     seconds = notebook_training(world)  # first, and on its own with --notebook
@@ -260,6 +285,7 @@ def main(argv=None) -> int:
         include=CONTROLLERS,
         training_seeds=range(args.training_seeds),
         jobs=args.jobs,
+        steer=args.steer,
     )
     t0 = time.perf_counter()
     for s in args.strength:

@@ -58,6 +58,7 @@ def train_approximate(
     label: str = "linear-q",
     features=None,
     replay="default",
+    steer: str | None = None,
 ):
     """Train linear vector Q-learning on :class:`KinematicDrift` and return
     ``(result, controller)``: the :class:`~mqteach.learn.approx.LinearResult` and the
@@ -65,10 +66,15 @@ def train_approximate(
     both the training currents and the learner. ``features``: a feature map of (x, y)
     (default :func:`drift_features` with ``tile`` and ``tilings``); ``replay``: a
     :class:`mqteach.learn.replay.Replay` (default every 10 episodes 10 sweeps of step 0.7)
-    or None (the one-sample update alone)."""
+    or None (the one-sample update alone); ``steer``: how the controller flies a move
+    (:data:`~mqteach.driftworld.approximate_policy.STEERS`; default None:
+    :func:`~mqteach.driftworld.approximate_policy.steering` of ``strength``)."""
     from ..learn.approx import train_linear
     from ..learn.replay import Replay
+    from .approximate_policy import STEERS, steering
 
+    if steer is not None and steer not in STEERS:
+        raise ValueError(f"steer must be None or one of {STEERS}, got {steer!r}")
     env = KinematicDrift(world, current, strength, robot=robot, seed=seed)
     if features is None:
         features = drift_features(world, tile=tile, tilings=tilings)
@@ -87,7 +93,9 @@ def train_approximate(
         replay=replay,
         progress=progress,
     )
-    return result, ApproximatePolicy(result.W, features, weights, label=label)
+    if steer is None:
+        steer = steering(strength, env.robot)
+    return result, ApproximatePolicy(result.W, features, weights, label=label, steer=steer)
 
 
 __all__ = ["drift_features", "train_approximate"]

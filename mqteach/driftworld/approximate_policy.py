@@ -5,6 +5,19 @@ at the robot's position, decided as the training model decides (once per move, h
 the move's duration), flown at top speed with drag feed-forward,
 ``F = c v* + kv (v* - v)`` (as :class:`~.controllers.LearnedPolicy`), and straight at
 the goal within its cell.
+
+Two ways to fly a move (``steer``): ``"heading"``, the model's move itself (top speed along
+the move's direction for its duration), or ``"aim"``, toward the centre of the cell the move
+aims at from the robot's cell, re-aimed at every control step (as
+:class:`~.controllers.LearnedPolicy` flies a grid action). :func:`steering` chooses: aim where
+the current is slower than the robot (its peak speed below the robot's top speed: the robot
+can reach any point it aims at), else the heading. Measured (30 water seeds, 5 training
+seeds, the library's defaults; ``python -m benchmarks.approximate --steer``): in still water
+aiming arrives in 100 % with no collision, where the heading arrives in 92 % with 0.66
+collisions per episode (inertia carries the held heading off the lattice of cell centres the
+model's still-water moves keep, into the obstacles' corners; aiming puts the robot back on
+it); at 3 m/s aiming arrives in 59 % against the heading's 72 % (a point the current carries
+the robot away from is pursued against the current, which the model's moves never do).
 """
 
 from __future__ import annotations
@@ -16,6 +29,16 @@ import numpy as np
 from ..model.actions import MOVES_8
 from ..validation import check_nonnegative, check_weights, short_repr
 
+STEERS = ("heading", "aim")
+
+
+def steering(strength: float, robot) -> str:
+    """How :class:`ApproximatePolicy` flies its moves in a current of peak speed
+    ``strength`` (m/s) for ``robot``: ``"aim"`` when the current is slower than the robot's
+    top speed, else ``"heading"`` (module docstring)."""
+    strength = check_nonnegative("strength", strength)
+    return "aim" if strength < robot.top_speed else "heading"
+
 
 class ApproximatePolicy:
     """Drive the pymunk robot with the greedy moves of linear vector Q-values.
@@ -26,6 +49,10 @@ class ApproximatePolicy:
         kv: N s/m, the velocity-tracking gain; label: the name in tables and plots.
         hold: fly each decision for its move's duration, |d| h / v_top seconds, as the
             training model does (default); False: re-decide at every control step.
+        steer: ``"heading"`` (default: the model's move, top speed along its direction) or
+            ``"aim"`` (toward the centre of the cell the move aims at from the robot's cell
+            at the decision, re-aimed every control step); :func:`steering` chooses by the
+            current's strength.
 
     Why hold: the kinematic model decides once per move, so training never asks the
     policy what to do a few centimetres after a decision; a policy re-decided at 20 Hz
@@ -38,7 +65,14 @@ class ApproximatePolicy:
     """
 
     def __init__(
-        self, W, features, weights, kv: float = 2.0, label: str = "linear-q", hold: bool = True
+        self,
+        W,
+        features,
+        weights,
+        kv: float = 2.0,
+        label: str = "linear-q",
+        hold: bool = True,
+        steer: str = "heading",
     ):
         W = np.asarray(W, dtype=float)
         if W.ndim != 3 or W.shape[0] != len(MOVES_8) or W.shape[2] != features.n_features:
@@ -54,6 +88,9 @@ class ApproximatePolicy:
         if not isinstance(hold, bool):
             raise TypeError(f"hold must be True or False, got {short_repr(hold)}")
         self.hold = hold
+        if steer not in STEERS:
+            raise ValueError(f"steer must be one of {STEERS}, got {short_repr(steer)}")
+        self.steer = steer
         self._dirs = [(dc / math.hypot(dr, dc), dr / math.hypot(dr, dc)) for dr, dc in MOVES_8]
         self._lengths = [math.hypot(dr, dc) for dr, dc in MOVES_8]
 
@@ -71,12 +108,14 @@ class ApproximatePolicy:
         self._goal_cell, self._goal = world.grid.goal, world.goal
         self._world = world
         self._vmax, self._drag = robot.top_speed, robot.drag
-        self._move, self._until = None, -math.inf
+        self._move, self._until, self._target = None, -math.inf, None
 
     def desired_velocity(self, x: float, y: float, t: float | None = None):
         """(v*_x, v*_y) at (x, y): top speed along the greedy move (the one decided at
-        most a move's duration before time ``t`` when holding), straight at the goal,
-        slowing within one cell, in the goal cell. ``t`` None: the greedy move here."""
+        most a move's duration before time ``t`` when holding; with ``steer="aim"`` toward
+        the centre of the cell it aims at from the robot's cell at the decision), straight
+        at the goal, slowing within one cell, in the goal cell. ``t`` None: the greedy move
+        here."""
         if self._world.to_cell(x, y) == self._goal_cell:
             tx, ty = self._goal
             dx, dy = tx - x, ty - y
@@ -84,13 +123,21 @@ class ApproximatePolicy:
             scale = min(1.0, d / self._world.cell_size)
             k = 0.0 if d == 0 else scale * self._vmax / d
             return k * dx, k * dy
-        if t is None or not self.hold:
+        cs = self._world.cell_size
+        if t is None or not self.hold or self._move is None or t >= self._until - 1e-9:
             a = self.action(x, y, self._prefer)
+            if self.steer == "aim":
+                dr, dc = MOVES_8[a]
+                self._target = ((int(x // cs) + dc + 0.5) * cs, (int(y // cs) + dr + 0.5) * cs)
+            if t is not None and self.hold:
+                self._move, self._until = a, t + self._lengths[a] * cs / self._vmax
         else:
-            if self._move is None or t >= self._until - 1e-9:
-                self._move = self.action(x, y, self._prefer)
-                self._until = t + self._lengths[self._move] * self._world.cell_size / self._vmax
             a = self._move
+        if self.steer == "aim":
+            dx, dy = self._target[0] - x, self._target[1] - y
+            d = math.hypot(dx, dy)
+            if d > 1e-9:  # at the target itself: the move's heading
+                return self._vmax * dx / d, self._vmax * dy / d
         ux, uy = self._dirs[a]
         return self._vmax * ux, self._vmax * uy
 
@@ -102,4 +149,4 @@ class ApproximatePolicy:
         )
 
 
-__all__ = ["ApproximatePolicy"]
+__all__ = ["STEERS", "ApproximatePolicy", "steering"]

@@ -81,7 +81,9 @@ class Lineup:
         episodes: training episodes of each learned policy; ``seed`` their seed
             (and OMPL's, and the current's phase when it is discretised).
         approx_episodes: training episodes of ``"linear-q"`` (default
-            :data:`mqteach.driftworld.approximate.EPISODES`).
+            :data:`mqteach.driftworld.approximate.EPISODES`); steer: how its controller
+            flies a move (:data:`mqteach.driftworld.approximate_policy.STEERS`; default
+            None: :func:`~mqteach.driftworld.approximate_policy.steering` by the strength).
         training_seeds: None (one policy per strategy, trained with ``seed``), or
             the training seeds: one policy per strategy and seed, labelled
             ``"<strategy> (seed <s>)"``.
@@ -119,6 +121,7 @@ class Lineup:
         training_seeds=None,
         approx_episodes: int | None = None,
         jobs: int = 1,
+        steer: str | None = None,
     ):
         allowed = (*STATIC, *LEARNED, *APPROXIMATE, "optimal")
         include = tuple(include)
@@ -151,6 +154,11 @@ class Lineup:
         self.weights = tuple(check_weights(weights, 2))
         self.episodes, self.seed = episodes, seed
         self.approx_episodes = approx_episodes
+        from .approximate_policy import STEERS
+
+        if steer is not None and steer not in STEERS:
+            raise ValueError(f"steer must be None or one of {STEERS}, got {_show(steer)}")
+        self.steer = steer
         if training_seeds is not None:
             if isinstance(training_seeds, str | bytes) or not hasattr(training_seeds, "__iter__"):
                 raise TypeError(
@@ -228,9 +236,12 @@ class Lineup:
         for key, _, name in runs:
             res = self.trained[key]
             if key[0] in APPROXIMATE:
-                from .approximate_policy import ApproximatePolicy
+                from .approximate_policy import ApproximatePolicy, steering
 
-                out[name] = ApproximatePolicy(res.W, res.features, self.weights, label=name)
+                steer = steering(strength, self.robot) if self.steer is None else self.steer
+                out[name] = ApproximatePolicy(
+                    res.W, res.features, self.weights, label=name, steer=steer
+                )
             else:
                 out[name] = LearnedPolicy(res.Q, self.weights, world=self.world, label=name)
         return out
