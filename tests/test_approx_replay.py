@@ -168,3 +168,119 @@ def test_kinematic_model_ends_in_the_goal_cell():
     assert terminal and r[0] == -1.0
     # no exploring start lies in the goal cell
     assert all(world.to_cell(x, y) != world.grid.goal for x, y in env._anywhere)
+
+
+def test_the_aiming_controller_flies_at_the_target_cells_centre():
+    from mqteach.driftworld.approximate_policy import ApproximatePolicy
+    from mqteach.driftworld.robot import Robot
+
+    world = _world()
+    cells = TileCoder.of_world(world, tile=1.0, tilings=1)
+    W = np.zeros((8, 2, cells.n_features))
+    moves = [tuple(m) for m in mqteach.model.actions.MOVES_8]
+    east = moves.index((0, 1))
+    W[east, :, 5 * cells.tiles + 5] = 1.0  # cell (row 5, col 5): east is best, aimed at (6.5, 5.5)
+    heading = ApproximatePolicy(W, cells, (0.5, 0.5))
+    aim = ApproximatePolicy(W, cells, (0.5, 0.5), steer="aim")
+    assert heading.steer == "heading" and aim.steer == "aim"
+    rng = np.random.default_rng(0)
+    heading.reset(world, Robot(), rng)
+    aim.reset(world, Robot(), rng)
+    # 0.3 m below the row's centre line: the heading flies east, the aim climbs back to it
+    assert heading.desired_velocity(5.1, 5.8, 0.0) == pytest.approx((1.0, 0.0))
+    assert aim.desired_velocity(5.1, 5.8, 0.0) == pytest.approx(
+        np.array([1.4, -0.3]) / np.hypot(1.4, 0.3)
+    )
+    # re-aimed at the same target during the held move, from wherever the robot is
+    assert aim.desired_velocity(6.0, 5.0, 0.5) == pytest.approx(
+        np.array([0.5, 0.5]) / np.hypot(0.5, 0.5)
+    )
+    # at the target itself: the move's heading
+    assert aim.desired_velocity(6.5, 5.5, 0.9) == pytest.approx((1.0, 0.0))
+    with pytest.raises(ValueError, match=r"steer must be one of \('heading', 'aim'\), got 'cell'"):
+        ApproximatePolicy(W, cells, (0.5, 0.5), steer="cell")
+
+
+def test_steering_aims_only_where_the_current_is_slower_than_the_robot():
+    from mqteach.driftworld.approximate import train_approximate
+    from mqteach.driftworld.approximate_policy import steering
+    from mqteach.driftworld.lineup import Lineup
+    from mqteach.driftworld.robot import Robot
+
+    robot = Robot()  # top speed 1 m/s
+    assert [steering(s, robot) for s in (0.0, 0.5, 0.99, 1.0, 2.0, 3.0)] == [
+        "aim", "aim", "aim", "heading", "heading", "heading",
+    ]  # fmt: skip
+    assert steering(1.5, Robot(max_thrust=4.0)) == "aim"  # top speed 2 m/s
+    with pytest.raises(ValueError, match="strength"):
+        steering(-1.0, robot)
+    world = _world()
+    for strength, steer in ((0.0, "aim"), (3.0, "heading")):
+        _, ctrl = train_approximate(world, "double-gyre", strength, seed=0, episodes=2)
+        assert ctrl.steer == steer
+    _, ctrl = train_approximate(world, "double-gyre", 0.0, seed=0, episodes=2, steer="heading")
+    assert ctrl.steer == "heading"
+    with pytest.raises(ValueError, match="steer must be None or one of"):
+        train_approximate(world, "double-gyre", 0.0, episodes=2, steer="straight")
+    with pytest.raises(ValueError, match="steer must be None or one of"):
+        Lineup(world, include=("linear-q",), steer="straight")
+    lineup = Lineup(world, include=("linear-q",), approx_episodes=2)
+    assert lineup(0.0)["linear-q"].steer == "aim" and lineup(3.0)["linear-q"].steer == "heading"
+    forced = Lineup(world, include=("linear-q",), approx_episodes=2, steer="heading")
+    assert forced(0.0)["linear-q"].steer == "heading"
+
+
+def _episode(xs, ys, success=False, collisions=0, contact=0.0, dt=1.0):
+    from mqteach.driftworld.simulate import Episode
+
+    n = len(xs)
+    metrics = {"success": success, "collisions": collisions, "contact_time": contact}
+    return Episode("test", np.arange(n) * dt, np.column_stack([xs, ys]), np.zeros((n - 1, 2)),
+                   np.zeros(n, dtype=np.int64), metrics)  # fmt: skip
+
+
+def test_failures_are_classified_by_their_last_seconds():
+    from benchmarks.approximate_failures import classify
+
+    world = _world()  # goal (19.5, 19.5)
+    t = np.arange(91.0)
+    # shuttle: 60 s out to (10.5, 10.5), then 30 s between x = 10.5 and 11.5
+    xs = np.where(t <= 60, 0.5 + t / 6, 10.5 + (t % 2))
+    ys = np.where(t <= 60, 0.5 + t / 6, 10.5)
+    f = classify(_episode(xs, ys, collisions=3, contact=9.0), world)
+    assert f["kind"] == "shuttle" and f["collisions"] == 3 and f["contact_share"] == 0.1
+    assert f["final_distance"] == pytest.approx(math.hypot(9.0, 9.0))
+    # swept back: up to (19.5, 16.5) at 45 s (3 m from the goal), then carried south to y = 1.5
+    xs = np.where(t <= 45, 0.5 + 19 * t / 45, 19.5)
+    ys = np.where(t <= 45, 0.5 + 16 * t / 45, 16.5 - (t - 45) / 3)
+    f = classify(_episode(xs, ys), world)
+    assert f["kind"] == "swept back" and f["closest"] == pytest.approx(3.0)
+    assert f["closest_at"] == 45.0 and f["final_distance"] == pytest.approx(18.0)
+    # short: straight at the goal, too slowly (0.1 m/s along the diagonal)
+    xs = ys = 0.5 + 0.1 * t / math.sqrt(2)
+    f = classify(_episode(xs, ys), world)
+    assert f["kind"] == "short" and f["closest_at"] == 90.0
+    assert f["final_distance"] == pytest.approx(19 * math.sqrt(2) - 9.0)
+    with pytest.raises(ValueError, match="failed episode"):
+        classify(_episode(xs, ys, success=True), world)
+
+
+def test_failures_sum_the_classified_episodes_per_controller():
+    from benchmarks.approximate_failures import failures
+    from mqteach.driftworld.lineup import Lineup
+
+    world = _world()
+    # a linear policy trained for 3 episodes fails at 3 m/s; the DP policy arrives
+    lineup = Lineup(
+        world, include=("linear-q", "optimal"), approx_episodes=3, training_seeds=[0, 1]
+    )
+    rows = failures(world, lineup, [3.0], 3)
+    lin, dp = rows
+    assert (lin["controller"], lin["n"], lin["failures"]) == ("linear-q", 6, 6)
+    assert (lin["shuttle"], lin["swept back"], lin["short"]) == (1, 3, 2)
+    assert lin["final_min"] <= lin["final_distance"] <= lin["final_max"]
+    assert round(lin["final_distance"], 2) == 18.48 and lin["collisions"] == 7.5
+    assert (dp["controller"], dp["n"], dp["failures"]) == ("optimal", 3, 0)
+    assert math.isnan(dp["final_distance"])
+    # the same rows on 2 workers (NaN compared as NaN)
+    assert repr(failures(world, lineup, [3.0], 3, jobs=2)) == repr(rows)
