@@ -56,18 +56,19 @@ def test_the_trapped_policy(world):
 
 def test_the_library_linear_policy(world):
     """The library's learner (the lineup's runs in section 5: replay, cells and 4 m tiles)
-    at the default seed, 1 m/s, 150 episodes: 13158 decisions, all of the first six
-    episodes arrive."""
+    at the default seed, 1 m/s, 150 episodes (gamma 0.97): 12889 decisions, all of the
+    first six episodes arrive."""
     result, policy = train_approximate(world, "double-gyre", 1.0, seed=0, episodes=150)
     again, _ = train_approximate(world, "double-gyre", 1.0, seed=0, episodes=150)
     np.testing.assert_array_equal(result.W, again.W)
-    assert result.W.shape == (8, 2, 21 * 21 + 8 * 36) and result.steps.sum() == 13158
+    assert result.W.shape == (8, 2, 21 * 21 + 8 * 36) and result.steps.sum() == 12889
     runs = [
         simulate(world, make_current("double-gyre", world, 1.0, seed=s), policy, seed=s).metrics
         for s in range(6)
     ]
     assert [m["success"] for m in runs] == [True] * 6
-    assert [m["collisions"] for m in runs] == [0, 0, 1, 0, 0, 0]
+    assert [m["collisions"] for m in runs] == [0, 0, 1, 0, 1, 0]
+    assert result.gamma == 0.97 and policy.steer == "heading"  # 1 m/s: not slower than the robot
 
 
 def test_one_hot_cell_of_section_3():

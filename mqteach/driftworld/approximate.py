@@ -13,7 +13,7 @@ training loop written in NumPy (notebook 07's).
 from __future__ import annotations
 
 from ..learn.approx import LINEAR_STRATEGY
-from ..learn.config import DEFAULT_GAMMA, DEFAULT_WEIGHTS
+from ..learn.config import DEFAULT_WEIGHTS
 from .approximate_policy import ApproximatePolicy
 from .kinematic import KinematicDrift
 from .robot import Robot
@@ -24,6 +24,13 @@ EPISODES = 400
 MAX_MOVES = 150  # one-second moves per training episode (the continuous world's time limit)
 ALPHA = 0.3  # before the division by the 9 active features
 REPLAY_EVERY, REPLAY_SWEEPS, REPLAY_ALPHA = 10, 10, 0.7  # train_approximate's Replay
+# The discount of the drift world's learner: a horizon 1 / (1 - gamma) of about 33 moves, the
+# length of the DP policy's route in one-second moves (34-38 s in pymunk at 0-3 m/s), where
+# the grid's 0.95 (20 moves) taught slow routes in strong currents. Measured (30 water seeds,
+# 5 training seeds, docs/drift-world.md): at 3 m/s 0.95 arrived in 72 %, 0.97 in 91 %, 0.98
+# in 93 % and 0.99 in 95 % (3.6, 3.6, 3.4, 3.7 collisions per episode); in still water
+# 0.98 collided 0.76 times per episode where 0.95 and 0.97 never did.
+GAMMA = 0.97
 
 
 def drift_features(world, tile: float = TILE, tilings: int = TILINGS):
@@ -51,7 +58,7 @@ def train_approximate(
     tile: float = TILE,
     tilings: int = TILINGS,
     strategy=LINEAR_STRATEGY,
-    gamma: float = DEFAULT_GAMMA,
+    gamma: float = GAMMA,
     max_steps: int = MAX_MOVES,
     robot: Robot | None = None,
     progress: bool = False,
