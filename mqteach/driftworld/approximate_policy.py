@@ -12,12 +12,13 @@ aims at from the robot's cell, re-aimed at every control step (as
 :class:`~.controllers.LearnedPolicy` flies a grid action). :func:`steering` chooses: aim where
 the current is slower than the robot (its peak speed below the robot's top speed: the robot
 can reach any point it aims at), else the heading. Measured (30 water seeds, 5 training
-seeds, the library's defaults; ``python -m benchmarks.approximate --steer``): in still water
-aiming arrives in 100 % with no collision, where the heading arrives in 92 % with 0.66
-collisions per episode (inertia carries the held heading off the lattice of cell centres the
-model's still-water moves keep, into the obstacles' corners; aiming puts the robot back on
-it); at 3 m/s aiming arrives in 59 % against the heading's 72 % (a point the current carries
-the robot away from is pursued against the current, which the model's moves never do).
+seeds, the library's defaults; ``python -m benchmarks.approximate --steer heading`` and
+``--steer aim``; docs/drift-world.md): in still water aiming arrives in 100 % with no
+collision, where the heading arrives in 100 % with 0.68 collisions per episode (inertia
+carries the held heading off the lattice of cell centres the model's still-water moves keep,
+into the obstacles' corners; aiming puts the robot back on it); at 3 m/s aiming arrived in
+59 % against the heading's 72 % (at the discount 0.95: a point the current carries the robot
+away from is pursued against the current, which the model's moves never do).
 """
 
 from __future__ import annotations
