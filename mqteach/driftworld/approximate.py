@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..learn.approx import LINEAR_STRATEGY
-from ..learn.config import DEFAULT_GAMMA, DEFAULT_WEIGHTS
+from ..learn.config import DEFAULT_WEIGHTS
 from ..validation import check_seed
 from .approximate_policy import ApproximatePolicy
 from .kinematic import KinematicDrift
@@ -27,6 +27,13 @@ EPISODES = 400
 MAX_MOVES = 150  # one-second moves per training episode (the continuous world's time limit)
 ALPHA = 0.3  # before the division by the 9 active features
 REPLAY_EVERY, REPLAY_SWEEPS, REPLAY_ALPHA = 10, 10, 0.7  # train_approximate's Replay
+# The discount of the drift world's learner: a horizon 1 / (1 - gamma) of about 33 moves, the
+# length of the DP policy's route in one-second moves (34-38 s in pymunk at 0-3 m/s), where
+# the grid's 0.95 (20 moves) taught slow routes in strong currents. Measured (30 water seeds,
+# 5 training seeds, docs/drift-world.md): at 3 m/s 0.95 arrived in 72 %, 0.97 in 91 %, 0.98
+# in 93 % and 0.99 in 95 % (3.6, 3.6, 3.4, 3.7 collisions per episode); in still water
+# 0.98 collided 0.76 times per episode where 0.95 and 0.97 never did.
+GAMMA = 0.97
 
 
 def drift_features(world, tile: float = TILE, tilings: int = TILINGS):
@@ -54,13 +61,14 @@ def train_approximate(
     tile: float = TILE,
     tilings: int = TILINGS,
     strategy=LINEAR_STRATEGY,
-    gamma: float = DEFAULT_GAMMA,
+    gamma: float = GAMMA,
     max_steps: int = MAX_MOVES,
     robot: Robot | None = None,
     progress: bool = False,
     label: str = "linear-q",
     features=None,
     replay="default",
+    steer: str | None = None,
 ):
     """Train linear vector Q-learning on :class:`KinematicDrift` and return
     ``(result, controller)``: the :class:`~mqteach.learn.approx.LinearResult` and the
@@ -68,10 +76,15 @@ def train_approximate(
     both the training currents and the learner. ``features``: a feature map of (x, y)
     (default :func:`drift_features` with ``tile`` and ``tilings``); ``replay``: a
     :class:`mqteach.learn.replay.Replay` (default every 10 episodes 10 sweeps of step 0.7)
-    or None (the one-sample update alone)."""
+    or None (the one-sample update alone); ``steer``: how the controller flies a move
+    (:data:`~mqteach.driftworld.approximate_policy.STEERS`; default None:
+    :func:`~mqteach.driftworld.approximate_policy.steering` of ``strength``)."""
     from ..learn.approx import train_linear
     from ..learn.replay import Replay
+    from .approximate_policy import STEERS, steering
 
+    if steer is not None and steer not in STEERS:
+        raise ValueError(f"steer must be None or one of {STEERS}, got {steer!r}")
     env = KinematicDrift(world, current, strength, robot=robot, seed=seed)
     if features is None:
         features = drift_features(world, tile=tile, tilings=tilings)
@@ -90,7 +103,9 @@ def train_approximate(
         replay=replay,
         progress=progress,
     )
-    return result, ApproximatePolicy(result.W, features, weights, label=label)
+    if steer is None:
+        steer = steering(strength, env.robot)
+    return result, ApproximatePolicy(result.W, features, weights, label=label, steer=steer)
 
 
 def arrivals(
