@@ -22,7 +22,7 @@ from mqteach.driftworld.evaluate import (
     sweep,
     to_array,
 )
-from mqteach.driftworld.lineup import Lineup
+from mqteach.driftworld.lineup import Lineup, strategy_of
 from mqteach.model.continuous import ContinuousWorld
 
 
@@ -218,6 +218,34 @@ def test_lineup_trains_for_the_current(world):
     np.testing.assert_array_equal(ctrls["optimal"].greedy_policy(), opt.policy)
     assert ctrls["softmax"].Q.shape == (world.grid.n_states, 8, 2)
     assert lineup(0.3)["softmax"].Q is ctrls["softmax"].Q  # trained once per strength
+
+
+def test_lineup_prepare_trains_every_strength_at_once_and_the_same_policies(world):
+    """prepare(strengths) trains all runs in one batch (linear-q first, 2 workers); the
+    policies are those of calling the lineup strength by strength, and calling it after
+    prepare trains nothing more."""
+    settings = dict(include=("linear-q", "softmax", "optimal"), training_seeds=[0, 1],
+                    episodes=200, approx_episodes=12)  # fmt: skip
+    one = Lineup(world, "double-gyre", **settings)
+    each = {s: one(s) for s in (0.0, 2.0)}
+    both = Lineup(world, "double-gyre", jobs=2, **settings)
+    both.prepare([2.0, 0.0])
+    assert len(both.trained) == 2 * (2 + 2 + 1)
+    trained = dict(both.trained)
+    for s, ctrls in each.items():
+        again = both(s)
+        assert list(again) == list(ctrls)
+        for name, c in ctrls.items():
+            if strategy_of(name) == "linear-q":
+                np.testing.assert_array_equal(again[name].W, c.W)
+                assert again[name].steer == c.steer
+            else:
+                np.testing.assert_array_equal(again[name].Q, c.Q)
+    assert both.trained == trained  # nothing trained again
+    with pytest.raises(ValueError, match="strengths must not be empty"):
+        both.prepare([])
+    with pytest.raises(TypeError, match="strengths must be an iterable"):
+        both.prepare("1.0")
 
 
 def test_lineup_follows_a_reproducible_ompl_plan(world):

@@ -35,6 +35,7 @@ Fields (``make_current(name, world, strength, seed=...)``):
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 
 import numpy as np
 
@@ -45,6 +46,7 @@ from ..validation import (
     check_point,
     check_real,
     check_seed,
+    short_repr,
 )
 
 CURRENTS = ("uniform", "vortex", "double-gyre", "grid-drift")
@@ -305,6 +307,17 @@ def make_current(name: str, world, strength, seed=0, **options) -> Current:
 def check_strength(strength) -> float:
     """A current's peak speed: a finite number in [0, :data:`MAX_STRENGTH`] m/s."""
     return check_real("strength", strength, 0.0, MAX_STRENGTH, unit="m/s")
+
+
+def check_strengths(strengths) -> list[float]:
+    """A non-empty iterable of current speeds, each as :func:`check_strength`."""
+    allowed = "an iterable of current speeds (finite numbers >= 0, m/s)"
+    if isinstance(strengths, str | bytes) or not isinstance(strengths, Iterable):
+        raise TypeError(f"strengths must be {allowed}, got {short_repr(strengths)}")
+    out = [check_strength(s) for s in strengths]
+    if not out:
+        raise ValueError("strengths must not be empty")
+    return out
 
 
 def check_time(t) -> float:

@@ -17,7 +17,7 @@ from collections.abc import Callable, Iterable, Mapping
 import numpy as np
 
 from ..validation import check_flag, check_jobs, check_memory, short_repr
-from .currents import check_strength, make_current
+from .currents import check_strengths, make_current
 from .robot import Robot
 from .simulate import DT, METRICS, START_JITTER, TIME_LIMIT, _checked, simulate
 
@@ -58,16 +58,6 @@ def _seeds(seeds) -> list[int]:
         out.append(int(s))
     if not out:
         raise ValueError("seeds must not be empty")
-    return out
-
-
-def _strengths(strengths) -> list[float]:
-    allowed = "an iterable of current speeds (finite numbers >= 0, m/s)"
-    if isinstance(strengths, str | bytes) or not isinstance(strengths, Iterable):
-        raise TypeError(f"strengths must be {allowed}, got {short_repr(strengths)}")
-    out = [check_strength(s) for s in strengths]
-    if not out:
-        raise ValueError("strengths must not be empty")
     return out
 
 
@@ -189,7 +179,7 @@ def sweep(
 
     from ..parallel import run_tasks
 
-    strengths = _strengths(strengths)
+    strengths = check_strengths(strengths)
     seed_list = _seeds(seeds)
     progress = check_flag("progress", progress)
     jobs = check_jobs("jobs", jobs)

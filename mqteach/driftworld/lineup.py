@@ -37,7 +37,7 @@ from ..validation import (
     check_weights,
 )
 from .controllers import LearnedPolicy, PlanFollower, ReplanningAStar
-from .currents import make_current
+from .currents import check_strengths, make_current
 from .discretise import discretise
 from .robot import Robot
 
@@ -217,14 +217,11 @@ class Lineup:
             self.grids[strength] = discretise(water, self.robot)
         return self.grids[strength]
 
-    def policies(self, strength: float) -> dict:
-        """label -> LearnedPolicy for the learned and optimal entries at ``strength``."""
-        out = {}
+    def _runs(self, strength: float) -> list:
+        """The learned and optimal runs at ``strength``: (key in ``self.trained``, its first
+        entry the strategy; training seed; controller label)."""
         wanted = [c for c in self.include if c in (*LEARNED, *APPROXIMATE, "optimal")]
-        if not wanted:
-            return out
-        grid = self.grid_for(strength)
-        runs = []  # (key in self.trained: its first entry the strategy, seed, controller label)
+        runs = []
         for label in wanted:
             if label == "optimal" or self.training_seeds is None:
                 runs.append(((label, strength), self.seed, label))
@@ -232,7 +229,26 @@ class Lineup:
                 runs += [
                     ((label, strength, t), t, f"{label} (seed {t})") for t in self.training_seeds
                 ]
-        self._train(runs, grid, strength)
+        return runs
+
+    def prepare(self, strengths) -> None:
+        """Train every learned and optimal entry at every strength of ``strengths`` in one
+        batch, ``jobs`` at a time, the linear learner's runs first (the longest); calling
+        the lineup at those strengths then trains nothing. The same policies as calling it
+        strength by strength, where each strength's batch waits for its slowest run."""
+        batch = [
+            (float(s), key, seed)
+            for s in check_strengths(strengths)
+            for key, seed, _ in self._runs(float(s))
+        ]
+        batch.sort(key=lambda run: run[1][0] not in APPROXIMATE)  # stable: in order otherwise
+        self._train(batch)
+
+    def policies(self, strength: float) -> dict:
+        """label -> LearnedPolicy for the learned and optimal entries at ``strength``."""
+        out = {}
+        runs = self._runs(strength)
+        self._train([(strength, key, seed) for key, seed, _ in runs])
         for key, _, name in runs:
             res = self.trained[key]
             if key[0] in APPROXIMATE:
@@ -246,16 +262,18 @@ class Lineup:
                 out[name] = LearnedPolicy(res.Q, self.weights, world=self.world, label=name)
         return out
 
-    def _train(self, runs, grid, strength: float) -> None:
-        """Fill ``self.trained`` for the runs ``(key, seed, _)`` not trained yet (``key[0]``
-        the strategy), ``self.jobs`` at a time."""
+    def _train(self, batch) -> None:
+        """Fill ``self.trained`` for the runs ``(strength, key, seed)`` not trained yet
+        (``key[0]`` the strategy), ``self.jobs`` at a time."""
         from ..parallel import run_tasks
 
-        missing = [(key, seed) for key, seed, _ in runs if key not in self.trained]
-        settings = (self.world, self.current, strength, grid, self.weights, self.episodes,
-                    self.approx_episodes, self.robot)  # fmt: skip
-        tasks = [(key[0], seed, *settings) for key, seed in missing]
-        for (key, _), result in zip(missing, run_tasks(_solve, tasks, self.jobs), strict=True):
+        missing = [(s, key, seed) for s, key, seed in batch if key not in self.trained]
+        tasks = [
+            (key[0], seed, self.world, self.current, s, self.grid_for(s), self.weights,
+             self.episodes, self.approx_episodes, self.robot)
+            for s, key, seed in missing
+        ]  # fmt: skip
+        for (_, key, _), result in zip(missing, run_tasks(_solve, tasks, self.jobs), strict=True):
             self.trained[key] = result
 
     def __call__(self, strength: float) -> dict:
