@@ -65,6 +65,8 @@ def designs(world) -> dict:
         "4 m tiles x 4 tilings (144)": tiles(4, 4),
         "4 m tiles x 2 tilings (72)": tiles(4, 2),
         "5 m tiles x 1 tiling (25)": tiles(5, 1),
+        "8 m tiles x 1 tiling (16)": tiles(8, 1),
+        "10 m tiles x 1 tiling (9)": tiles(10, 1),
         "1 m cells alone (441, over the budget)": tiles(1, 1),
         "one constant feature (1)": Constant(),
     }

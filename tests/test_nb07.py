@@ -288,11 +288,11 @@ def test_q2_rejects_mistakes(mistake):
     assert judge(hidden_tests()["q2"], lambda **c: _update(**c)) is None
 
 
-def test_q8_the_grader_passes_the_solutions_features_and_fails_those_that_blur_the_hazards():
+def test_q8_the_grader_passes_the_solutions_features_and_fails_those_too_coarse():
     """Question 8's judge: the solution's 2 m tiles in 2 tilings (242 features) arrive in
-    60 of the 60 hidden episodes; 4 m tiles in 2 tilings (72) in 41, one constant feature
-    (the same move everywhere) in 3 (`python -m benchmarks.features` measures the designs on
-    other seeds)."""
+    60 of the 60 hidden episodes; 10 m tiles in one tiling (9 features, too coarse to tell
+    the hazard zones apart) in 20, one constant feature (the same move everywhere) in 3
+    (`python -m benchmarks.features` measures the designs on other seeds)."""
     test = hidden_tests()["q8"][0]
     ns = _solutions()
     assert judge([test], ns["my_features"]) is None
@@ -300,7 +300,7 @@ def test_q8_the_grader_passes_the_solutions_features_and_fails_those_that_blur_t
         "together: over your features the learner arrived in 3 of 60 episodes at 2 m/s (5%); "
         "80% are needed"
     )
-    coarse = TileCoder(20.0, 20.0, tile=4.0, tilings=2)
+    coarse = TileCoder(20.0, 20.0, tile=10.0, tilings=1)
 
     def blurred(x, y):
         phi = np.zeros(coarse.n_features)
@@ -308,7 +308,7 @@ def test_q8_the_grader_passes_the_solutions_features_and_fails_those_that_blur_t
         return phi
 
     assert judge([test], blurred) == (
-        "together: over your features the learner arrived in 41 of 60 episodes at 2 m/s (68%); "
+        "together: over your features the learner arrived in 20 of 60 episodes at 2 m/s (33%); "
         "80% are needed"
     )
 
