@@ -72,11 +72,10 @@ def designs(world) -> dict:
     }
 
 
-def _run(name: str, seed: int) -> tuple[str, int, int, float]:
+def _run(name: str, seed: int, side: float) -> tuple[str, int, int, float]:
     world = ContinuousWorld.from_grid(maps.wei_ni_2019())
-    r = rule()
     f = designs(world)[name]
-    sampled = Sampled.of(lambda x, y: dense(f, x, y), world, side=r["SIDE"])
+    sampled = Sampled.of(lambda x, y: dense(f, x, y), world, side=side)
     t = time.perf_counter()
     water = range(50_000 + 100 * seed, 50_000 + 100 * seed + WATER)
     got = arrivals(world, sampled, 2.0, seed=10_000 + seed, water_seeds=water)
@@ -109,7 +108,9 @@ def main(argv=None) -> int:
     from tqdm.auto import tqdm
 
     t0 = time.perf_counter()
-    out = Parallel(n_jobs=args.jobs, return_as="generator")(delayed(_run)(n, s) for n, s in jobs)
+    out = Parallel(n_jobs=args.jobs, return_as="generator")(
+        delayed(_run)(n, s, r["SIDE"]) for n, s in jobs
+    )
     rows = list(tqdm(out, total=len(jobs), desc="designs x training seeds", unit="run"))
     k = len(r["TRAINING_SEEDS"])
     print(f"\n{'design':52s} {'arrivals of 20 by training seed':40s} mean  min  P(pass)  s/run")
