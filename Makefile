@@ -23,11 +23,11 @@ $(BIN)/python:
 	    echo "python -m venv failed (on Debian/Ubuntu: apt-get install python3-venv); trying virtualenv"; \
 	    $(PYTHON) -m pip install --user --quiet virtualenv && $(PYTHON) -m virtualenv $(VENV); }
 
-# $(call install,SPEC): uv if it can be bootstrapped into the venv, else pip
+# $(call install,SPEC[,UV OPTIONS]): uv if it can be bootstrapped into the venv, else pip
 # (INSTALLER=pip skips uv: make lab INSTALLER=pip).
 INSTALLER ?= uv
 define install
-if [ "$(INSTALLER)" != pip ] && $(BIN)/python -m pip install --quiet uv >/dev/null 2>&1 && $(BIN)/uv pip install --quiet --python $(BIN)/python $(1); then echo "installed $(1) with uv"; else echo "uv unavailable or failed: installing $(1) with pip (slower)"; $(BIN)/python -m pip install --quiet --upgrade pip && $(BIN)/python -m pip install --quiet $(1); fi
+if [ "$(INSTALLER)" != pip ] && $(BIN)/python -m pip install --quiet uv >/dev/null 2>&1 && $(BIN)/uv pip install --quiet $(2) --python $(BIN)/python $(1); then echo "installed $(1) with uv"; else echo "uv unavailable or failed: installing $(1) with pip (slower)"; $(BIN)/python -m pip install --quiet --upgrade pip && $(BIN)/python -m pip install --quiet $(1); fi
 endef
 
 ifneq ($(wildcard $(DEV_STAMP)),)
@@ -40,8 +40,13 @@ $(LAB_STAMP): pyproject.toml $(PACKAGE_FILES) | $(BIN)/python
 	@touch $(LAB_STAMP)
 endif
 
+# The developer's venv is byte-compiled at install, as pip does and uv does not by default:
+# every test kernel and sandboxed runner then reads matplotlib, IPython and numba from
+# bytecode even where PYTHONDONTWRITEBYTECODE is set (it is on this project's machines:
+# the same notebook 07 ran in 32 s there without bytecode, 24 s with it). A student's
+# venv (make lab) writes its bytecode on first import instead.
 $(DEV_STAMP): pyproject.toml | $(BIN)/python
-	@$(call install,-e ".[dev]")
+	@$(call install,-e ".[dev]",--compile-bytecode)
 	@touch $(DEV_STAMP) $(LAB_STAMP)
 
 # LAB_ARGS: more options for jupyter lab, e.g. make lab LAB_ARGS="--no-browser --port 8890".

@@ -35,6 +35,21 @@ TARGETS_S: dict[
 ] = {}  # notebooks with a target of their own (07 had 30 s until issue 28)
 
 
+def bytecode() -> str:
+    """Whether the kernels read matplotlib from bytecode: without it (uv installs none by
+    default, and PYTHONDONTWRITEBYTECODE keeps Python from writing it) every kernel compiles
+    its imports from source, seconds a notebook (the Makefile's dev install compiles them)."""
+    import importlib.util
+
+    spec = importlib.util.find_spec("matplotlib")
+    cached = spec is not None and os.path.exists(importlib.util.cache_from_source(spec.origin))
+    if cached:
+        return "bytecode: matplotlib's is installed (imports read it)"
+    if sys.flags.dont_write_bytecode:
+        return "bytecode: none installed and PYTHONDONTWRITEBYTECODE set: every import compiles"
+    return "bytecode: none installed; the first kernel writes it, later ones read it"
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--only", nargs="*", default=[], help="notebook numbers, e.g. 01 03")
@@ -46,6 +61,7 @@ def main(argv=None) -> int:
     paths = sorted((ROOT / "notebooks").glob("0[0-9]_*.ipynb"))
     paths = [p for p in paths if not args.only or p.name.startswith(tuple(args.only))]
     print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
+    print(bytecode())
     missed = 0
     for path in paths:
         try:

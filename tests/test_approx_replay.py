@@ -58,6 +58,53 @@ def test_a_sweep_over_overlapping_features_moves_by_the_mean_semi_gradient():
     np.testing.assert_allclose(W[0, 0], [1.5, 1.5])
 
 
+def _sweep_per_transition(W, w, transitions, alpha, gamma):
+    """An independent reference: every Q of the sweep computed transition by transition."""
+    A, m, d = W.shape
+    visits = np.zeros((A, d))
+    for index, value, a, _, _, _, _ in transitions:
+        np.add.at(visits[a], index, value * (value @ value))
+    old, g = W.copy(), np.zeros_like(W)
+    deltas = []
+    for index, value, a, r, index2, value2, terminal in transitions:
+        q = old[a][:, index] @ value
+        if terminal:
+            q_star = np.zeros(m)
+        else:
+            q2 = old[:, :, index2] @ value2  # (A, m)
+            q_star = q2[int(np.argmax(q2 @ w))]  # ties: the lowest action
+        delta = r + gamma * q_star - q
+        np.add.at(g[a], (slice(None), index), delta[:, None] * value)
+        deltas.append(delta)
+    W += np.where(visits > 0, alpha / np.where(visits > 0, visits, 1.0), 0.0)[:, None, :] * g
+    return np.array(deltas)
+
+
+def test_a_sweep_computes_each_distinct_state_once_and_matches_the_per_transition_sweep():
+    """The buffer keeps each distinct phi(x') and (phi(x), a) once (as a training run
+    revisits its raster squares); the sweep over them is the sweep over every transition."""
+    gen = np.random.default_rng(5)
+    A, m, d, k = 3, 2, 12, 3
+    states = [
+        (np.sort(gen.choice(d, k, replace=False)), gen.uniform(0.2, 1.5, k)) for _ in range(6)
+    ]
+    buf, transitions = ReplayBuffer(k, m, capacity=2), []
+    for _ in range(40):
+        (i1, v1), (i2, v2) = (states[j] for j in gen.integers(0, len(states), 2))
+        t = (i1, v1, int(gen.integers(A)), gen.normal(size=m), i2, v2, bool(gen.random() < 0.2))
+        buf.add(*t)
+        transitions.append(t)
+    assert buf.n == 40 and buf.n_states <= 6 and buf.n_pairs <= 18
+    assert {tuple(buf.states_index[s]) for s in buf.state2[:40]} <= {tuple(i) for i, _ in states}
+    W = gen.normal(size=(A, m, d))
+    w = np.array([0.3, 0.7])
+    want = W.copy()
+    expected = _sweep_per_transition(want, w, transitions, 0.7, 0.9)
+    delta = replay_sweep(W, w, buf, 0.7, 0.9)
+    np.testing.assert_allclose(delta, expected, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(W, want, rtol=0, atol=1e-12)
+
+
 def test_replay_and_buffer_bad_input():
     with pytest.raises(ValueError, match="every must be"):
         Replay(every=0)

@@ -6,8 +6,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mqteach.driftworld.approximate import arrivals, drift_features, train_approximate
-from mqteach.learn.features import MAX_ACTIVE, RBF, Sampled, dense
+from mqteach.driftworld.approximate import (
+    arrivals,
+    drift_features,
+    raster_features,
+    train_approximate,
+)
+from mqteach.learn.features import MAX_ACTIVE, RBF, Concat, Sampled, dense
 from mqteach.model import maps
 from mqteach.model.continuous import ContinuousWorld
 
@@ -94,14 +99,30 @@ def test_rbf_sampled_is_the_rbf_at_each_centre(world):
 
 
 def test_training_on_the_sampled_tiles_is_training_on_the_tiles(world):
-    """The judge of 07's last question trains on the sampled map: for tile codings it is
-    the library's learner on the tiles themselves, weight for weight."""
+    """The judge of 07's last question trains on the sampled map, and train_approximate on
+    the raster of its default features: for tile codings whose edges lie on the raster it
+    is the library's learner on the tiles themselves, bit for bit."""
     f = drift_features(world)
     s = Sampled.of(lambda x, y: dense(f, x, y), world)
     a, _ = train_approximate(world, "double-gyre", 2.0, seed=3, episodes=30, features=f)
     b, _ = train_approximate(world, "double-gyre", 2.0, seed=3, episodes=30, features=s)
-    assert np.array_equal(a.steps, b.steps)
-    assert np.allclose(a.W, b.W, rtol=0, atol=1e-12)
+    c, policy = train_approximate(world, "double-gyre", 2.0, seed=3, episodes=30)
+    assert np.array_equal(a.steps, b.steps) and np.array_equal(a.steps, c.steps)
+    assert np.array_equal(a.W, b.W) and np.array_equal(a.W, c.W)
+    raster = raster_features(world)
+    assert isinstance(raster, Sampled) and policy.features is raster
+    assert (raster.ny, raster.nx, raster.n_features, raster.n_active) == (40, 40, 729, 9)
+    assert raster_features(world) is raster  # built once
+    assert not raster.index.flags.writeable  # shared by every run: nobody writes into it
+
+
+def test_tiles_off_the_raster_are_not_read_off_it(world):
+    """3 m tiles in 8 tilings have edges at multiples of 0.375 m: not on the 0.5 m raster,
+    so the default features stay the tile coding itself."""
+    f = raster_features(world, tile=3.0)
+    assert isinstance(f, Concat) and f.n_features == 441 + 8 * 8 * 8
+    assert isinstance(raster_features(world, tile=2.0, tilings=4), Sampled)  # 0.5 m steps
+    assert isinstance(raster_features(world, tile=2.0, tilings=8), Concat)  # 0.25 m steps
 
 
 def test_arrivals_separates_features_that_tell_places_apart_from_one_that_cannot(world):

@@ -12,6 +12,8 @@ training loop written in NumPy (notebook 07's).
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from ..learn.approx import LINEAR_STRATEGY
@@ -50,6 +52,36 @@ def drift_features(world, tile: float = TILE, tilings: int = TILINGS):
     )
 
 
+def raster_features(world, tile: float = TILE, tilings: int = TILINGS):
+    """:func:`drift_features` read off the 0.5 m raster of
+    :class:`mqteach.learn.features.Sampled` where every edge of its tiles lies on that
+    raster (1 m cells and 8 tilings of 4 m tiles do): the same features at every position
+    inside the walls, found by one lookup instead of nine floors (a training run about a
+    sixth faster, the same weights bit for bit: tests/test_features_sampled.py). Other
+    tiles and tilings: :func:`drift_features` itself. Built once per box and tiling."""
+    from ..learn.features import SIDE
+
+    lengths = [world.cell_size, tile]
+    for k in range(tilings):
+        lengths += [(k / tilings) % 1.0 * tile, (3 * k / tilings) % 1.0 * tile]
+    if not all(float(v / SIDE).is_integer() for v in lengths):
+        return drift_features(world, tile=tile, tilings=tilings)
+    return _raster(world.width, world.height, world.cell_size, float(tile), int(tilings))
+
+
+@lru_cache(maxsize=8)
+def _raster(width: float, height: float, cell: float, tile: float, tilings: int):
+    from types import SimpleNamespace
+
+    from ..learn.features import Sampled, dense
+
+    box = SimpleNamespace(width=width, height=height, cell_size=cell)
+    f = drift_features(box, tile=tile, tilings=tilings)
+    sampled = Sampled.of(lambda x, y: dense(f, x, y), box)
+    sampled.index.flags.writeable = sampled.value.flags.writeable = False  # shared by runs
+    return sampled
+
+
 def train_approximate(
     world,
     current: str = "double-gyre",
@@ -74,7 +106,8 @@ def train_approximate(
     ``(result, controller)``: the :class:`~mqteach.learn.approx.LinearResult` and the
     :class:`ApproximatePolicy` that drives its greedy policy in pymunk. ``seed`` seeds
     both the training currents and the learner. ``features``: a feature map of (x, y)
-    (default :func:`drift_features` with ``tile`` and ``tilings``); ``replay``: a
+    (default :func:`drift_features` with ``tile`` and ``tilings``, read off the raster:
+    :func:`raster_features`); ``replay``: a
     :class:`mqteach.learn.replay.Replay` (default every 10 episodes 10 sweeps of step 0.7)
     or None (the one-sample update alone); ``steer``: how the controller flies a move
     (:data:`~mqteach.driftworld.approximate_policy.STEERS`; default None:
@@ -87,7 +120,7 @@ def train_approximate(
         raise ValueError(f"steer must be None or one of {STEERS}, got {steer!r}")
     env = KinematicDrift(world, current, strength, robot=robot, seed=seed)
     if features is None:
-        features = drift_features(world, tile=tile, tilings=tilings)
+        features = raster_features(world, tile=tile, tilings=tilings)
     if isinstance(replay, str) and replay == "default":
         replay = Replay(REPLAY_EVERY, REPLAY_SWEEPS, REPLAY_ALPHA)
     result = train_linear(
@@ -142,4 +175,4 @@ def arrivals(
     )
 
 
-__all__ = ["arrivals", "drift_features", "train_approximate"]
+__all__ = ["arrivals", "drift_features", "raster_features", "train_approximate"]

@@ -58,11 +58,20 @@ class ReplayBuffer:
     """The transitions of a training run, in arrays that grow by doubling.
 
     Every transition has the same number k of stored features (a map's ``n_active``:
-    tile codings and their concatenations; dense maps store all d).
+    tile codings and their concatenations; dense maps store all d). Each transition
+    refers to its x' among the distinct feature vectors stored (``state2``, rows of
+    ``states_index`` and ``states_value``) and to its (x, a) among the distinct pairs
+    (``pair``, rows of ``pairs``), so that a sweep computes each Q(x', a*) and Q(x, a)
+    once, with the same bits as once per transition.
     """
 
     def __init__(self, k: int, m: int, capacity: int = 4096):
         self.k, self.m, self.n = k, m, 0
+        self._states: dict[tuple[bytes, bytes], int] = {}
+        self._pairs: dict[tuple[int, int], int] = {}
+        self.states_index = np.zeros((capacity, k), dtype=np.int64)
+        self.states_value = np.zeros((capacity, k))
+        self.pairs = np.zeros((capacity, 2), dtype=np.int64)  # (state, action)
         self._alloc(capacity)
 
     def _alloc(self, capacity: int) -> None:
@@ -72,15 +81,38 @@ class ReplayBuffer:
             "value": ((capacity, self.k), float),
             "action": ((capacity,), np.int64),
             "reward": ((capacity, self.m), float),
-            "index2": ((capacity, self.k), np.int64),
-            "value2": ((capacity, self.k), float),
             "terminal": ((capacity,), bool),
+            "state2": ((capacity,), np.int64),  # the distinct state of x'
+            "pair": ((capacity,), np.int64),  # the distinct (state of x, a)
         }
         for name, (shape, dtype) in fields.items():
             arr = np.zeros(shape, dtype=dtype)
             if old is not None:
                 arr[: self.n] = getattr(self, name)[: self.n]
             setattr(self, name, arr)
+
+    @property
+    def n_states(self) -> int:
+        """The distinct feature vectors stored."""
+        return len(self._states)
+
+    @property
+    def n_pairs(self) -> int:
+        """The distinct (feature vector, action) pairs stored."""
+        return len(self._pairs)
+
+    def _state(self, index, value) -> int:
+        index = np.asarray(index, dtype=np.int64)
+        value = np.asarray(value, dtype=float)
+        key = (index.tobytes(), value.tobytes())
+        s = self._states.get(key)
+        if s is None:
+            s = self._states[key] = len(self._states)
+            if s == len(self.states_index):
+                self.states_index = _grown(self.states_index)
+                self.states_value = _grown(self.states_value)
+            self.states_index[s], self.states_value[s] = index, value
+        return s
 
     def add(self, index, value, a, reward, index2, value2, terminal) -> None:
         if len(index) != self.k or len(index2) != self.k:
@@ -92,8 +124,16 @@ class ReplayBuffer:
             self._alloc(2 * len(self.action))
         n = self.n
         self.index[n], self.value[n], self.action[n] = index, value, a
-        self.reward[n], self.index2[n], self.value2[n] = reward, index2, value2
-        self.terminal[n] = terminal
+        self.reward[n], self.terminal[n] = reward, terminal
+        self.state2[n] = self._state(index2, value2)
+        key = (self._state(index, value), int(a))
+        p = self._pairs.get(key)
+        if p is None:
+            p = self._pairs[key] = len(self._pairs)
+            if p == len(self.pairs):
+                self.pairs = _grown(self.pairs)
+            self.pairs[p] = key
+        self.pair[n] = p
         self.n += 1
 
     def steps(self, A: int, d: int, alpha: float) -> tuple[np.ndarray, np.ndarray]:
@@ -117,20 +157,30 @@ def replay_sweep(W, w, buffer: ReplayBuffer, alpha: float, gamma: float) -> np.n
     returns the (n, m) TD errors it applied."""
     A, m, d = W.shape
     n = buffer.n
-    index, value = buffer.index[:n], buffer.value[:n]
-    index2, value2 = buffer.index2[:n], buffer.value2[:n]
+    S, P = buffer.n_states, buffer.n_pairs
+    si, sv = buffer.states_index[:S], buffer.states_value[:S]  # the distinct states
     sof = np.tensordot(w, W, axes=(0, 1))  # (A, d): SOF(W_a phi) = sof[a] . phi
-    a_star = np.einsum("ank,nk->an", sof[:, index2], value2).argmax(axis=0)  # (n,) SOF-greedy
+    a_star = np.einsum("ank,nk->an", sof[:, si], sv).argmax(axis=0)  # (S,) SOF-greedy
     flat, step = buffer.steps(A, d, alpha)  # flat: a d + i of every stored (a, i)
     per_weight = W.transpose(0, 2, 1).reshape(A * d, m)  # row a d + i: W[a, :, i]
-    q_star = np.einsum("nkm,nk->nm", per_weight[a_star[:, None] * d + index2], value2)  # Q(x', a*)
+    q_star = np.einsum("nkm,nk->nm", per_weight[a_star[:, None] * d + si], sv)  # Q(x', a*)
+    q_star = q_star[buffer.state2[:n]]
     q_star[buffer.terminal[:n]] = 0.0
-    q = np.einsum("nkm,nk->nm", per_weight[flat.reshape(index.shape)], value)  # Q(x, a), (n, m)
+    ps, pa = buffer.pairs[:P, 0], buffer.pairs[:P, 1]
+    q = np.einsum("nkm,nk->nm", per_weight[pa[:, None] * d + si[ps]], sv[ps])  # Q(x, a)
+    q = q[buffer.pair[:n]]  # (n, m)
+    value = buffer.value[:n]
     delta = buffer.reward[:n] + gamma * q_star - q
     for o in range(m):
         g = np.bincount(flat, weights=(value * delta[:, o : o + 1]).ravel(), minlength=A * d)
         W[:, o, :] += step * g.reshape(A, d)
     return delta
+
+
+def _grown(arr: np.ndarray) -> np.ndarray:
+    out = np.zeros((2 * len(arr), *arr.shape[1:]), dtype=arr.dtype)
+    out[: len(arr)] = arr
+    return out
 
 
 __all__ = ["Replay", "ReplayBuffer", "replay_sweep"]
