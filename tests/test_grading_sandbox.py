@@ -15,6 +15,7 @@ import shlex
 import subprocess
 import sys
 import textwrap
+import time
 from pathlib import Path
 
 import nbformat
@@ -65,6 +66,44 @@ def test_memfd_past_memory_is_stopped_and_the_jobs_groups_are_removed():
     ours = f"mqteach-{os.getpid()}-"
     left = [p for d in found.parents.values() for p in glob.glob(str(d / f"{ours}*"))]
     assert left == []
+
+
+@pytest.mark.skipif(cgroups.available().version is None, reason=cgroups.available().reason)
+def test_a_killed_graders_empty_groups_are_removed_and_no_other_group_is(tmp_path):
+    """A grader killed before its clean-up leaves its job groups behind; the next grader
+    removes the empty ones of PIDs that have ended, and neither a running grader's group
+    nor a group with a process in it."""
+    found = cgroups.available()
+    ended = subprocess.Popen(["true"])
+    ended.wait()
+    parent = found.parents["pids"]
+    stale, live, busy = (
+        parent / f"mqteach-{ended.pid}-0",
+        parent / f"mqteach-{os.getpid()}-999",
+        parent / f"mqteach-{ended.pid}-1",
+    )
+    sleeper = None
+    try:
+        for d in (stale, live, busy):
+            d.mkdir()
+        sleeper = subprocess.Popen(["sleep", "60"])
+        (busy / "cgroup.procs").write_text(str(sleeper.pid))
+        removed = cgroups.sweep(found)
+        assert stale in removed and not stale.exists()
+        assert live.exists() and busy.exists() and live not in removed and busy not in removed
+    finally:
+        if sleeper is not None:
+            sleeper.kill()
+            sleeper.wait()
+        for d in (stale, live, busy):
+            for _ in range(100):
+                try:
+                    d.rmdir()
+                    break
+                except FileNotFoundError:
+                    break
+                except OSError:
+                    time.sleep(0.02)
 
 
 def _fake_v2(tmp_path, controllers="cpu memory pids", control=""):

@@ -13,8 +13,10 @@ import copy
 import json
 import math
 
+import nbformat
 import numpy as np
 import pytest
+from _nbrun import run
 
 import mqteach
 from mqteach.driftworld import make_current, simulate
@@ -442,3 +444,47 @@ def test_the_diagnosis_section_5_quotes(world):
     assert [r["with_replay_arrives"] for r in rows] == [1.0, 1.0, 1.0, 1.0]
     assert [round(r["action_gap"], 2) for r in rows] == [0.11, 0.11, 0.11, 0.10]
     assert [round(r["td_noise"], 2) for r in rows] == [0.34, 0.50, 0.55, 1.06]
+
+
+HOLDS = 16  # the notebook's holds lines: every section's statements reached
+
+
+def _solved(nb):
+    """The student notebook with the source's solutions in its answer cells, in order."""
+    solutions = [src for src in _cells("code") if "# BEGIN SOLUTION" in src or "# SOLUTION" in src]
+    answers = [
+        c
+        for c in nb.cells
+        if c.cell_type == "code" and "otter_answer_cell" in c.metadata.get("tags", [])
+    ]
+    assert len(answers) == len(solutions) == 7
+    for cell, src in zip(answers, solutions):
+        assert cell.source.split()[:2] == src.split()[:2], (cell.source, src)  # the same name
+        lines = [
+            ln
+            for ln in src.splitlines()
+            if ln.strip() not in ("# BEGIN SOLUTION", "# END SOLUTION")
+        ]
+        cell.source = "\n".join(ln.replace("  # SOLUTION", "") for ln in lines)
+    return nb
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("solved", [False, True], ids=["blank", "solved"])
+@pytest.mark.parametrize("seed", range(10))
+def test_every_statement_holds_for_seeds_0_to_9(seed, solved):
+    """Issue 28: with SEED 0-9, blank (the library's fallbacks) and solved, every holds
+    line of 07 is true and every section's statements are reached."""
+    nb = nbformat.read(NOTEBOOK, as_version=4)
+    params = [c for c in nb.cells if "parameters" in c.metadata.get("tags", [])]
+    assert len(params) == 1 and "SEED = 0" in params[0].source
+    params[0].source = params[0].source.replace("SEED = 0", f"SEED = {seed}")
+    run(_solved(nb) if solved else nb, NOTEBOOK.parent)
+    text = ""
+    for cell in nb.cells:
+        for o in cell.get("outputs", []):
+            assert o.get("output_type") != "error", f"{o.get('ename')}: {o.get('evalue')}"
+            text += o.get("text", "") + "\n"
+    assert "not written yet" not in text if solved else "not written yet" in text
+    assert "NOT in this run" not in text, [ln for ln in text.splitlines() if "NOT in" in ln]
+    assert sum(ln.startswith("holds ") for ln in text.splitlines()) == HOLDS

@@ -171,17 +171,49 @@ def _v1(root: Path) -> Available:
 
 @functools.cache
 def available(root: Path = ROOT) -> Available:
-    """What this machine offers (see the module docstring); measured once a process."""
+    """What this machine offers (see the module docstring); measured once a process,
+    which also removes the empty groups that graders no longer running left (:func:`sweep`)."""
     if os.environ.get("MQTEACH_CGROUPS") == "0":
         return Available(None, reason="MQTEACH_CGROUPS=0")
     try:
         if (root / "cgroup.controllers").exists():
-            return _v2(root)
-        if (root / "memory").is_dir() and (root / "pids").is_dir():
-            return _v1(root)
-        return Available(None, reason=f"neither cgroup v2 nor v1 memory and pids under {root}")
+            found = _v2(root)
+        elif (root / "memory").is_dir() and (root / "pids").is_dir():
+            found = _v1(root)
+        else:
+            return Available(None, reason=f"neither cgroup v2 nor v1 memory and pids under {root}")
     except OSError as err:
         return Available(None, reason=f"{type(err).__name__}: {err}")
+    sweep(found)
+    return found
+
+
+def sweep(found: Available) -> list[Path]:
+    """Remove the empty job groups ``mqteach-PID-N`` whose grader PID has ended (one killed
+    before its clean-up ran leaves them behind); return them. A group with a process left
+    in it, or whose PID runs, is not touched: it may be another grader's job."""
+    removed = []
+    for parent in set(found.parents.values()):
+        for d in parent.glob("mqteach-*-*"):
+            pid = d.name.split("-")[1]
+            if not pid.isdigit() or _running(int(pid)):
+                continue
+            try:
+                d.rmdir()  # the kernel refuses a group with processes (EBUSY)
+            except OSError:
+                continue
+            removed.append(d)
+    return removed
+
+
+def _running(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
 
 
 def create(found: Available, memory: int, processes: int) -> Groups | None:
