@@ -59,6 +59,7 @@ def main(argv=None) -> int:
     from test_notebook_seeds import parameters_cell, run_with  # the one memory probe
 
     paths = sorted((ROOT / "notebooks").glob("0[0-9]_*.ipynb"))
+    paths = [p for p in paths if not p.stem.endswith("-submission")]  # grader.export()'s
     paths = [p for p in paths if not args.only or p.name.startswith(tuple(args.only))]
     print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     print(bytecode())

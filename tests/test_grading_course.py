@@ -50,7 +50,11 @@ from mqteach.grading.spec import array, close
 
 pytestmark = [pytest.mark.xdist_group("grading")]
 
-NOTEBOOKS = {p.stem[:2]: p for p in sorted((ROOT / "notebooks").glob("0[1-8]_*.ipynb"))}
+NOTEBOOKS = {
+    p.stem[:2]: p
+    for p in sorted((ROOT / "notebooks").glob("0[1-8]_*.ipynb"))
+    if not p.stem.endswith("-submission")  # what a run's grader.export() writes
+}
 INSTRUCTOR = {p.stem[:2]: p for p in sources(ROOT / "instructor") if p.stem[:2] in NOTEBOOKS}
 # the eleven choice or number questions of issue 27 (07 q4 became q7 when 07 was rewritten),
 # and those written since (07 q5, 08 q3)

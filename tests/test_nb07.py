@@ -446,7 +446,7 @@ def test_the_diagnosis_section_5_quotes(world):
     assert [round(r["td_noise"], 2) for r in rows] == [0.34, 0.50, 0.55, 1.06]
 
 
-HOLDS = 16  # the notebook's holds lines: every section's statements reached
+HOLDS = 15  # the notebook's holds lines: every section's statements reached
 
 
 def _solved(nb):

@@ -13,7 +13,10 @@ from _nbrun import run
 
 ROOT = Path(__file__).resolve().parents[1]
 # 00_index has no randomness (its first task is exact DP); the others seed all from SEED.
-NOTEBOOKS = sorted((ROOT / "notebooks").glob("0[1-9]_*.ipynb"))
+# (not the -submission.ipynb files a run's grader.export() writes beside them: git ignores them)
+NOTEBOOKS = sorted(
+    p for p in (ROOT / "notebooks").glob("0[1-9]_*.ipynb") if not p.stem.endswith("-submission")
+)
 SEEDS = (3, 8)  # two seeds other than the default 0, both in the promised range 0-9
 MEMORY_BUDGET_MB = 600  # docs/speed.md: every notebook's kernel stays below this
 MEMORY_MARK = "MQTEACH_PEAK_RSS_MB="
