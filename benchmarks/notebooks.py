@@ -5,12 +5,12 @@ approximation notebook, too since issue 28, where issue 19 allowed it 30 s) and 
 kernel stays under 600 MB. The run
 is the one of ``tests/test_notebook_seeds.py`` (same kernel, same memory probe, the
 default SEED). *Top to bottom* is what a student waits for after *Restart Kernel and Run
-All*: from the kernel's start to the end of the last cell. The kernel's shutdown is
-printed on a line of its own, untargeted: a kernel that used joblib's workers ends about
-2.5 s late. ipykernel 7 signals its child processes until none is left, and the
-multiprocessing resource trackers ignore SIGTERM until the kernel itself has gone, so it
-is the client's SIGTERM after half of its 5 s grace that ends the kernel. A *Restart
-Kernel* in JupyterLab waits for it too; a first *Run All* does not. The load average is printed first: on a shared machine
+All*: from the kernel's start to the end of the last cell. The kernel's end is printed on
+a line of its own, untargeted: ``tests/_nbrun.run`` kills the kernel's process group (the
+kernel and its joblib workers). A *Restart Kernel* in JupyterLab shuts it down gracefully
+instead, and a kernel that used joblib's workers then ends about 2.5 s late: ipykernel 7
+signals its child processes until none is left, and the multiprocessing resource trackers
+ignore SIGTERM until the kernel itself has gone (a first *Run All* does not wait). The load average is printed first: on a shared machine
 the times grow with it; the kernel's CPU time (user + system) grows much less.
 
 Run: ``python -m benchmarks.notebooks`` (``--only 01 03`` for some of them).
@@ -78,7 +78,7 @@ def main(argv=None) -> int:
         target = TARGETS_S.get(path.name[:2], TARGET_S)
         print(row(f"{path.stem}: top to bottom", seconds, "s", target))
         if "end_s" in stats:
-            print(row(f"{path.stem}: kernel shutdown after it", total - seconds, "s"))
+            print(row(f"{path.stem}: kernel killed after it", total - seconds, "s"))
         if "cpu_s" in stats:  # the kernel's own CPU time: what the load does not inflate much
             print(row(f"{path.stem}: kernel CPU time", stats["cpu_s"], "s"))
         if peak == peak:

@@ -33,7 +33,14 @@ def run(nb, folder: Path, timeout: int = 900, kernel_name: str = "python3", env=
         )
         resources = {"metadata": {"path": str(folder)}}
         client = NotebookClient(nb, km=km, timeout=timeout, resources=resources)
-        client.execute(**({} if env is None else {"env": env}))
+        try:
+            client.execute(**({} if env is None else {"env": env}))
+        finally:
+            # nbclient shuts down only a kernel whose manager it made itself: this one would
+            # live until pytest's worker ended (and its joblib workers after it). now=True
+            # kills the kernel's process group: the kernel and every child it started.
+            if km.has_kernel:
+                km.shutdown_kernel(now=True)
     return nb
 
 

@@ -9,6 +9,8 @@ generated notebook has its source in instructor/ (notebooks/ is never edited by 
 from __future__ import annotations
 
 import json
+import time
+from pathlib import Path
 
 import pytest
 from _nbrun import ROOT, check_reports, execute
@@ -52,6 +54,36 @@ def test_notebook_runs(path):
         assert not all("All test cases passed" in t for t in reports.values()), (
             "the student version already passes every check"
         )
+
+
+def test_a_test_kernel_and_its_children_end_with_the_run():
+    """nbclient shuts down only kernels whose manager it made: every test kernel lived until
+    pytest's worker ended, and the two joblib workers of 06 and 07 (190 MB each) another
+    5 minutes after it. ``_nbrun.run`` ends the kernel's process group when the run ends."""
+    import nbformat
+    from _nbrun import run
+
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [
+        nbformat.v4.new_code_cell(
+            "import os, subprocess\nchild = subprocess.Popen(['sleep', '300'])\n"
+            "print(os.getpid(), child.pid)"
+        )
+    ]
+    run(nb, ROOT / "notebooks", timeout=120)
+    pids = [int(p) for p in nb.cells[0].outputs[0]["text"].split()]
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and any(_alive(p) for p in pids):
+        time.sleep(0.05)
+    assert not any(_alive(p) for p in pids), pids
+
+
+def _alive(pid: int) -> bool:
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+    except OSError:
+        return False
+    return "State:\tZ" not in status  # a zombie has ended
 
 
 def test_every_test_kernel_talks_over_unix_sockets():
