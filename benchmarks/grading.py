@@ -3,7 +3,9 @@
 Targets (issue 17): median overhead per submission <= 3 s, the overhead being the time
 `mqteach grade` takes for one submission (sandbox, runner, judge) minus the time the same
 notebook takes top to bottom in a plain Jupyter kernel (nbclient), both measured in this
-run; ``--jobs 2`` >= 1.7x faster than ``--jobs 1`` on 2 cores. The submissions are the
+run; ``--jobs 2`` >= 1.7x faster than ``--jobs 1`` on 2 cores, and >= 0.85 of the speed-up
+the machine gives two CPU-bound processes in the same run (a shared host's second core is
+not always a whole one). The submissions are the
 solutions of the fixture assignment (tests/fixtures/instructor) and of notebooks 02 and
 03, assigned here into a temporary folder (no answer checks, ``make assign``'s
 verification is not what is timed). The machine's load changes both numbers: the load
@@ -46,6 +48,28 @@ def plain_kernel(path: Path) -> float:
     )
     client.execute()
     return time.perf_counter() - t0
+
+
+SPIN = "x = 0\nfor i in range(20_000_000):\n    x += i\n"  # ~2 s of one core, no memory traffic
+
+
+def machine_speedup() -> float:
+    """The speed-up this machine gives two CPU-bound processes side by side over the same
+    two one after the other: the reference for ``--jobs 2`` measured in the same run (on a
+    shared host the second core is sometimes much slower: 1.2x to 1.95x measured here)."""
+    import subprocess
+    import sys
+
+    cmd = [sys.executable, "-c", SPIN]
+    t0 = time.perf_counter()
+    for _ in range(2):
+        subprocess.run(cmd, check=True)
+    serial = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    procs = [subprocess.Popen(cmd) for _ in range(2)]
+    for p in procs:
+        p.wait()
+    return serial / (time.perf_counter() - t0)
 
 
 def main(argv=None) -> int:
@@ -93,10 +117,12 @@ def main(argv=None) -> int:
             )
         from concurrent.futures import ThreadPoolExecutor
 
+        before = machine_speedup()
         t0 = time.perf_counter()
         with ThreadPoolExecutor(2) as pool:
             list(pool.map(timed, subs, [i % 2 for i in range(len(subs))]))
         t_jobs2 = time.perf_counter() - t0
+        after = machine_speedup()
         print(row("median overhead per submission", statistics.median(overheads), "s", 3.0))
         print(row("  max overhead", max(overheads), "s"))
         speedup = t_jobs1 / t_jobs2
@@ -104,6 +130,15 @@ def main(argv=None) -> int:
             f"{'--jobs 2 vs --jobs 1 speed-up':<46} {speedup:10.3g} x  target 1.7 x "
             f"({'OK' if speedup >= 1.7 else 'MISSED'}; {t_jobs1:.1f} s vs {t_jobs2:.1f} s "
             f"for {len(subs)} submissions)"
+        )
+        machine = (before + after) / 2
+        print(
+            f"{'  the machine: two CPU-bound processes':<46} {machine:10.3g} x  "
+            f"(before {before:.2f} x, after {after:.2f} x; 2 would be two whole cores)"
+        )
+        print(
+            f"{'--jobs 2 speed-up relative to the machine':<46} {speedup / machine:10.3g}    target 0.85 "
+            f"({'OK' if speedup / machine >= 0.85 else 'MISSED'}: 1.7 x of 2)"
         )
         print(f"load average after: {os.getloadavg()[0]:.2f}")
     finally:

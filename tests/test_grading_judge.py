@@ -1062,3 +1062,64 @@ def test_teaching_cells_may_use_the_library_and_the_answer_its_own_code():
         "def unrelated(v, w):\n    return lib.sof(v, w)",
     )
     assert library_uses(nb, SCAN_NAMES, SCAN_ANSWERS) == []
+
+
+def _parse_in_threads(parse, functions=300, rounds=30, threads=4) -> list[str]:
+    """SystemErrors of ``parse`` called from threads while garbage with finalisers is collected
+    (what ``grade --jobs 2`` meets: a collection inside one thread's parse runs Python code and
+    lets another thread parse)."""
+    import gc
+    import sys
+
+    source = "\n".join(
+        f"def f{i}(x):\n    return [y for y in range(x) if (y % 3 and {{'a': (1, 2, [3, 4])}})]"
+        for i in range(functions)
+    )
+    errors: list[str] = []
+
+    class Cycle:
+        def __del__(self):
+            [object() for _ in range(10)]
+
+    def work():
+        for _ in range(rounds):
+            junk = [Cycle() for _ in range(50)]
+            for j in junk:
+                j.me = j  # cyclic: freed by the collector, inside a parse
+            del junk
+            try:
+                parse(source)
+            except SystemError as err:
+                errors.append(str(err))
+
+    threshold, interval = gc.get_threshold(), sys.getswitchinterval()
+    gc.set_threshold(50, 5, 5)
+    sys.setswitchinterval(1e-6)
+    try:
+        workers = [threading.Thread(target=work) for _ in range(threads)]
+        for t in workers:
+            t.start()
+        for t in workers:
+            t.join()
+    finally:
+        gc.set_threshold(*threshold)
+        sys.setswitchinterval(interval)
+    return errors
+
+
+def test_the_grader_parses_python_one_thread_at_a_time():
+    """On CPython 3.11 ast.parse from two threads can fail with "SystemError: AST constructor
+    recursion depth mismatch" (gh-106905): a ``--jobs 2`` run graded a correct submission
+    "the grader failed". Every parse of the grader goes through syntax.parse, under a lock;
+    the same threads then parse without an error (with plain ast.parse, 3.11.7 failed every
+    one of 9 such runs)."""
+    from mqteach.grading import syntax
+
+    ROOT = Path(__file__).resolve().parents[1]
+    assert _parse_in_threads(syntax.parse) == []
+    direct = [
+        str(p.relative_to(ROOT))
+        for p in (ROOT / "mqteach").rglob("*.py")
+        if "ast.parse(" in p.read_text() and p.name != "syntax.py"
+    ]
+    assert direct == [], f"parse through mqteach.grading.syntax.parse: {direct}"

@@ -22,6 +22,7 @@ from pathlib import Path
 from . import plain
 from .course import check_key, generator
 from .spec import Test
+from .syntax import parse
 
 FORMAT = "mqteach-judge-1"
 
@@ -52,7 +53,7 @@ def is_new_format(code: str) -> bool:
     import ast
 
     try:
-        tree = ast.parse(code)
+        tree = parse(code)
     except SyntaxError:
         return False
     return any(
@@ -190,7 +191,7 @@ def hidden_imports(assignments) -> list[str]:
     found: set[str] = set()
     for a in assignments:
         try:
-            trees = [ast.parse(code) for code in hidden_sources(a.zip).values()]
+            trees = [parse(code) for code in hidden_sources(a.zip).values()]
         except (OSError, SyntaxError, UnicodeDecodeError, zipfile.BadZipFile):
             continue
         for tree in trees:

@@ -12,6 +12,8 @@ import ast
 import os
 from contextlib import redirect_stderr, redirect_stdout
 
+from .syntax import parse
+
 _WIDTH = 100
 _COMPARING = frozenset({"allclose", "isclose", "array_equal", "approx"})
 
@@ -23,14 +25,14 @@ def _short(text: str) -> str:
 
 def _names(source: str) -> set[str]:
     try:
-        return {n.id for n in ast.walk(ast.parse(source)) if isinstance(n, ast.Name)}
+        return {n.id for n in ast.walk(parse(source)) if isinstance(n, ast.Name)}
     except SyntaxError:
         return set()
 
 
 def _bound(source: str) -> set[str]:
     try:
-        tree = ast.parse(source)
+        tree = parse(source)
     except SyntaxError:
         return set()
     return {
@@ -42,7 +44,7 @@ def _compared(source: str, env: dict) -> tuple[str, str] | None:
     """(expected, got) of a failing ``assert got == want`` or ``assert np.allclose(got,
     want)`` line (the first such comparison in it that is false), evaluated again."""
     try:
-        tree = ast.parse(source.strip())
+        tree = parse(source.strip())
     except SyntaxError:
         return None
     if not tree.body or not isinstance(tree.body[0], ast.Assert):
@@ -80,7 +82,7 @@ def _compared(source: str, env: dict) -> tuple[str, str] | None:
 def _assert_test(source: str) -> str:
     """``x == y`` of a line ``assert x == y, "hint"`` (the hint is shown on its own line)."""
     try:
-        node = ast.parse(source.strip()).body[0]
+        node = parse(source.strip()).body[0]
     except (SyntaxError, IndexError):
         return source
     return ast.unparse(node.test) if isinstance(node, ast.Assert) else source

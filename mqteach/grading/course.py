@@ -36,6 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from .blocks import question_cells
+from .syntax import parse
 
 SECRET_ENV = "MQTEACH_COURSE_SECRET"
 SELF_STUDY = "# SELF-STUDY"
@@ -107,7 +108,7 @@ def answer_names(source_nb) -> dict[str, list[str]]:
         if block != "SOLUTION" or cell.cell_type != "code":
             continue
         try:
-            tree = ast.parse(cell.source)
+            tree = parse(cell.source)
         except SyntaxError:
             continue
         for node in tree.body:

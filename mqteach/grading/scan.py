@@ -18,6 +18,8 @@ import ast
 import re
 from dataclasses import dataclass
 
+from .syntax import parse
+
 DENY_IMPORTS = frozenset(
     """otter inspect traceback gc ctypes importlib builtins __builtin__ threading _thread
     multiprocessing concurrent subprocess signal atexit weakref pickle dill marshal shelve
@@ -262,9 +264,9 @@ def _python_source(source: str) -> str:
 def _parse(source: str) -> ast.Module:
     """The tree of a cell: Python as it is, else as IPython runs it (magics, ``!``)."""
     try:
-        return ast.parse(source)
+        return parse(source)
     except SyntaxError:
-        return ast.parse(_python_source(source))
+        return parse(_python_source(source))
 
 
 def _code_cells(nb) -> list[tuple[int, str]]:
