@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import queue
 import shutil
 import statistics
 import tempfile
@@ -119,8 +120,19 @@ def main(argv=None) -> int:
 
         before = machine_speedup()
         t0 = time.perf_counter()
+        free = queue.Queue()  # a slot per running job, as grade() hands them out
+        for slot in range(2):
+            free.put(slot)
+
+        def in_a_slot(path: Path) -> float:
+            slot = free.get()
+            try:
+                return timed(path, slot)
+            finally:
+                free.put(slot)
+
         with ThreadPoolExecutor(2) as pool:
-            list(pool.map(timed, subs, [i % 2 for i in range(len(subs))]))
+            list(pool.map(in_a_slot, subs))
         t_jobs2 = time.perf_counter() - t0
         after = machine_speedup()
         print(row("median overhead per submission", statistics.median(overheads), "s", 3.0))
