@@ -27,7 +27,7 @@ $(BIN)/python:
 # (INSTALLER=pip skips uv: make lab INSTALLER=pip).
 INSTALLER ?= uv
 define install
-if [ "$(INSTALLER)" != pip ] && $(BIN)/python -m pip install --quiet uv >/dev/null 2>&1 && $(BIN)/uv pip install --quiet $(2) --python $(BIN)/python $(1); then echo "installed $(1) with uv"; else echo "uv unavailable or failed: installing $(1) with pip (slower)"; $(BIN)/python -m pip install --quiet --upgrade pip && $(BIN)/python -m pip install --quiet $(1); fi
+if [ "$(INSTALLER)" != pip ] && $(BIN)/python -m pip install --quiet uv >/dev/null 2>&1 && $(BIN)/uv pip install --quiet$(if $(2), $(2)) --python $(BIN)/python $(1); then echo "installed $(1) with uv"; else echo "uv unavailable or failed: installing $(1) with pip (slower)"; $(BIN)/python -m pip install --quiet --upgrade pip && $(BIN)/python -m pip install --quiet $(1); fi
 endef
 
 ifneq ($(wildcard $(DEV_STAMP)),)

@@ -174,5 +174,7 @@ def test_make_lab_installs_the_package_without_extras_and_make_test_with_dev():
     assert "uv pip install --quiet --python /nonexistent/v/bin/python ." in lab
     assert "pip install --quiet ." in lab and "[dev]" not in lab
     assert "mqteach needs Python >= 3.10" in lab and "python3-venv" in lab
-    assert 'uv pip install --quiet --python /nonexistent/v/bin/python -e ".[dev]"' in test
+    # the developer's venv is byte-compiled (Makefile: every test kernel reads bytecode)
+    dev = 'uv pip install --quiet --compile-bytecode --python /nonexistent/v/bin/python -e ".[dev]"'
+    assert dev in test and "--compile-bytecode" not in lab
     assert '-m pip install --quiet -e ".[dev]"' in test
