@@ -12,7 +12,7 @@ from mqteach.driftworld.approximate import (
     raster_features,
     train_approximate,
 )
-from mqteach.learn.features import MAX_ACTIVE, RBF, Concat, Sampled, dense
+from mqteach.learn.features import MAX_ACTIVE, RBF, Concat, Sampled, TileCoder, dense
 from mqteach.model import maps
 from mqteach.model.continuous import ContinuousWorld
 
@@ -119,6 +119,8 @@ def test_training_on_the_sampled_tiles_is_training_on_the_tiles(world):
 def test_tiles_off_the_raster_are_not_read_off_it(world):
     """3 m tiles in 8 tilings have edges at multiples of 0.375 m: not on the 0.5 m raster,
     so the default features stay the tile coding itself."""
+    assert TileCoder(20.0, 20.0, tile=4.0, tilings=8).edges_on(0.5)  # offsets 0.5 k m
+    assert not TileCoder(20.0, 20.0, tile=3.0, tilings=8).edges_on(0.5)  # 0.375 k m
     f = raster_features(world, tile=3.0)
     assert isinstance(f, Concat) and f.n_features == 441 + 8 * 8 * 8
     assert isinstance(raster_features(world, tile=2.0, tilings=4), Sampled)  # 0.5 m steps

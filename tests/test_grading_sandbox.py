@@ -15,7 +15,6 @@ import shlex
 import subprocess
 import sys
 import textwrap
-import time
 from pathlib import Path
 
 import nbformat
@@ -95,15 +94,7 @@ def test_a_killed_graders_empty_groups_are_removed_and_no_other_group_is(tmp_pat
         if sleeper is not None:
             sleeper.kill()
             sleeper.wait()
-        for d in (stale, live, busy):
-            for _ in range(100):
-                try:
-                    d.rmdir()
-                    break
-                except FileNotFoundError:
-                    break
-                except OSError:
-                    time.sleep(0.02)
+        cgroups.Groups(1, [stale, live, busy]).remove()
 
 
 def _fake_v2(tmp_path, controllers="cpu memory pids", control=""):

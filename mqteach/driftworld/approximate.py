@@ -61,11 +61,9 @@ def raster_features(world, tile: float = TILE, tilings: int = TILINGS):
     tiles and tilings: :func:`drift_features` itself. Built once per box and tiling."""
     from ..learn.features import SIDE
 
-    lengths = [world.cell_size, tile]
-    for k in range(tilings):
-        lengths += [(k / tilings) % 1.0 * tile, (3 * k / tilings) % 1.0 * tile]
-    if not all(float(v / SIDE).is_integer() for v in lengths):
-        return drift_features(world, tile=tile, tilings=tilings)
+    coded = drift_features(world, tile=tile, tilings=tilings)
+    if not all(coder.edges_on(SIDE) for coder in coded.maps):
+        return coded
     return _raster(world.width, world.height, world.cell_size, float(tile), int(tilings))
 
 

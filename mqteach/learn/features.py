@@ -111,6 +111,12 @@ class TileCoder:
         """The tile coder of a ContinuousWorld's box."""
         return cls(world.width, world.height, tile=tile, tilings=tilings)
 
+    def edges_on(self, side: float) -> bool:
+        """Whether every tile edge of every tiling lies on a raster of ``side`` m squares
+        (the tile and each tiling's offset, :func:`tile_indices`, whole multiples of it)."""
+        lengths = [self.tile] + [o * self.tile for pair in _offsets(self.tilings) for o in pair]
+        return all(float(v / side).is_integer() for v in lengths)
+
     def indices(self, x: float, y: float) -> np.ndarray:
         """(tilings,) int: the active features of (x, y), clipped into the box."""
         x, y = _position(x, y)
